@@ -1,0 +1,188 @@
+"""SUMO behind one small interface: libsumo (in-process, default) or TraCI (a SUMO process).
+
+libsumo and traci expose the same domain API (``vehicle``, ``simulation``, ``edge``, ...),
+so a backend holds ``api``: the libsumo module or a ``traci.Connection``. Reading the
+state of all vehicles is the backend's business: plain getters with libsumo (measured
+fastest there), subscriptions with TraCI (essential there, one call is ~150 us).
+"""
+
+from __future__ import annotations
+
+import itertools
+import subprocess
+from typing import Any, Protocol
+
+import numpy as np
+
+from .observation import Snapshot
+from .sumo_tools import binary
+
+
+class SumoStartError(RuntimeError):
+    """SUMO refused to start (bad option, unreadable file); the message says why."""
+
+
+class Backend(Protocol):
+    """What the runner needs of a SUMO connection."""
+
+    name: str
+    #: libsumo module or traci.Connection (the same domain API).
+    api: Any
+
+    def start(self, sumo_args: list[str], gui: bool = False) -> None: ...
+    def step(self) -> None: ...
+    def time_s(self) -> float: ...
+    def snapshot(self) -> Snapshot: ...
+    def close(self) -> None: ...
+
+
+def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Snapshot:
+    """rows: (x, y, speed, angle, lane, lane_pos) per vehicle, aligned with ``ids``."""
+    if not ids:
+        return Snapshot.empty(time_s)
+    x, y, speed, angle, lane, pos = zip(*rows)
+    return Snapshot(time_s, tuple(ids), np.asarray(x), np.asarray(y), np.asarray(speed),
+                    np.asarray(angle), tuple(lane), np.asarray(pos))
+
+
+class LibsumoBackend:
+    """In-process SUMO. One simulation per process (libsumo is not thread-safe)."""
+
+    name = "libsumo"
+
+    def __init__(self) -> None:
+        import libsumo
+
+        self.api = libsumo
+
+    def start(self, sumo_args: list[str], gui: bool = False) -> None:
+        if gui:
+            raise SumoStartError("--gui needs the traci backend (sumo-gui runs as its own process)")
+        try:
+            self.api.start([binary("sumo"), *sumo_args])
+        except self.api.TraCIException as exc:
+            raise SumoStartError(f"SUMO did not start: {exc}") from None
+
+    def step(self) -> None:
+        self.api.simulationStep()
+
+    def time_s(self) -> float:
+        return self.api.simulation.getTime()
+
+    def snapshot(self) -> Snapshot:
+        v = self.api.vehicle
+        ids = list(v.getIDList())
+        rows = [(*v.getPosition(i), v.getSpeed(i), v.getAngle(i), v.getLaneID(i), v.getLanePosition(i))
+                for i in ids]
+        return _snapshot_from_rows(self.time_s(), ids, rows)
+
+    def close(self) -> None:
+        try:
+            self.api.close()
+        except Exception:  # noqa: BLE001 - closing a simulation that failed to start
+            pass
+
+
+class TraciBackend:
+    """SUMO in its own process over TraCI: started here, or attached to (``--attach PORT``)."""
+
+    name = "traci"
+    _labels = itertools.count()
+
+    def __init__(self, attach_port: int | None = None, connect_retries: int = 60) -> None:
+        import traci
+        import traci.constants as tc
+
+        self._traci = traci
+        self._vars = (tc.VAR_POSITION, tc.VAR_SPEED, tc.VAR_ANGLE, tc.VAR_LANE_ID, tc.VAR_LANEPOSITION)
+        self._attach_port = attach_port
+        self._retries = connect_retries
+        self._label = f"gameplan-sumo-{next(self._labels)}"
+        self.api: Any = None
+
+    def start(self, sumo_args: list[str], gui: bool = False) -> None:
+        t = self._traci
+        try:
+            if self._attach_port is not None:
+                self.api = t.connect(port=self._attach_port, numRetries=self._retries, label=self._label)
+            else:
+                cmd = [binary("sumo-gui" if gui else "sumo"), *sumo_args]
+                if gui:
+                    cmd += ["--start", "--quit-on-end"]
+                t.start(cmd, label=self._label, doSwitch=False, stdout=subprocess.DEVNULL)
+                self.api = t.getConnection(self._label)
+        except (t.TraCIException, t.FatalTraCIError) as exc:
+            raise SumoStartError(f"SUMO did not start or could not be reached: {exc}") from None
+        self._subscribe(self.api.vehicle.getIDList())
+
+    def _subscribe(self, ids: Any) -> None:
+        for vid in ids:
+            self.api.vehicle.subscribe(vid, self._vars)
+
+    def step(self) -> None:
+        self.api.simulationStep()
+        self._subscribe(self.api.simulation.getDepartedIDList())
+
+    def time_s(self) -> float:
+        return self.api.simulation.getTime()
+
+    def snapshot(self) -> Snapshot:
+        results = self.api.vehicle.getAllSubscriptionResults()
+        ids = sorted(results, key=self._order_key())
+        p, s, a, ln, lp = self._vars
+        rows = [(*results[i][p], results[i][s], results[i][a], results[i][ln], results[i][lp]) for i in ids]
+        return _snapshot_from_rows(self.time_s(), ids, rows)
+
+    def _order_key(self):
+        # the same vehicle order as libsumo's getIDList (insertion order), so both
+        # backends give identical snapshots
+        order = {vid: k for k, vid in enumerate(self.api.vehicle.getIDList())}
+        return order.__getitem__
+
+    def close(self) -> None:
+        if self.api is not None:
+            try:
+                self.api.close()
+            except Exception:  # noqa: BLE001 - the SUMO process may already be gone
+                pass
+            self.api = None
+
+
+def make_backend(name: str, attach_port: int | None = None) -> Backend:
+    if attach_port is not None and name != "traci":
+        raise SumoStartError("--attach needs --backend traci")
+    if name == "libsumo":
+        return LibsumoBackend()
+    if name == "traci":
+        return TraciBackend(attach_port)
+    raise SumoStartError(f"unknown backend {name!r} (libsumo or traci)")
+
+
+#: Duration of a controller hold [s]: until released.
+HOLD_DURATION_S = 1.0e6
+
+
+def apply_commands(api: Any, commands: list) -> list[tuple[object, str]]:
+    """Carry out controller commands; returns (command, error) for those SUMO refused
+    (e.g. a stop "too close to brake"), so the controller can be told."""
+    from .controller import HoldAtStopLine, Release, SetSpeed, SetSpeedMode
+
+    refused = []
+    for cmd in commands:
+        try:
+            if isinstance(cmd, HoldAtStopLine):
+                api.vehicle.setStop(cmd.vehicle, cmd.edge, pos=cmd.pos_m, laneIndex=cmd.lane_index,
+                                    duration=HOLD_DURATION_S)
+            elif isinstance(cmd, Release):
+                api.vehicle.resume(cmd.vehicle)
+            elif isinstance(cmd, SetSpeed):
+                api.vehicle.setSpeed(cmd.vehicle, cmd.speed_m_s)
+            elif isinstance(cmd, SetSpeedMode):
+                api.vehicle.setSpeedMode(cmd.vehicle, int(cmd.mode))
+            else:
+                raise TypeError(f"not a controller command: {cmd!r}")
+        except TypeError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - libsumo and traci raise different types
+            refused.append((cmd, str(exc)))
+    return refused

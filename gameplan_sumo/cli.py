@@ -1,0 +1,175 @@
+"""The ``gameplan-sumo`` command: parses options, calls the library, prints. Nothing else.
+
+Exit codes: 0 success; 1 a run failed while simulating; 2 bad input (scenario, network,
+SUMO option), reported in one line before anything is simulated or written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from . import __version__
+from .backend import SumoStartError
+from .networks import BUNDLED, build_network, package_data_dir
+from .scenario import Scenario, ScenarioError, load_scenario
+from .strategies import available_strategies
+
+EXIT_RUN_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+
+def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
+    click.echo(f"error: {message}", err=True)
+    sys.exit(code)
+
+
+def _scenario_path(arg: str) -> Path:
+    """A scenario file, or the name of a bundled one (``intersection``, ``merge``, ...)."""
+    path = Path(arg)
+    if path.exists() or path.suffix in (".yaml", ".yml"):
+        return path
+    bundled = package_data_dir("scenarios") / f"{arg}.yaml"
+    return bundled if bundled.exists() else path
+
+
+def _load(arg: str, overrides: tuple[str, ...], **fields: object) -> Scenario:
+    extra = [f"{k}={v}" for k, v in fields.items() if v is not None]
+    try:
+        return load_scenario(_scenario_path(arg), [*overrides, *extra])
+    except ScenarioError as exc:
+        _fail(str(exc))
+        raise  # unreachable; keeps type checkers content
+
+
+set_option = click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+                          help="Override a scenario field, e.g. --set drivers.aggressive_share=0.5")
+
+
+@click.group()
+@click.version_option(__version__, prog_name="gameplan-sumo")
+def main() -> None:
+    """Game-theoretic junction management (GamePlan) for Eclipse SUMO."""
+
+
+@main.command()
+@click.argument("scenario")
+@click.option("--strategy", type=click.Choice(available_strategies()), help="Junction strategy.")
+@click.option("--seed", type=int, help="Seed of the demand, the drivers and SUMO.")
+@set_option
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              help="Result folder [default: results/<scenario>/<strategy>-seed<seed>].")
+@click.option("--backend", type=click.Choice(["libsumo", "traci"]), default="libsumo", show_default=True)
+@click.option("--attach", "attach_port", type=int, metavar="PORT",
+              help="Attach (TraCI) to a SUMO started with --remote-port PORT on the written run.sumocfg.")
+@click.option("--gui", is_flag=True, help="Run in sumo-gui (TraCI backend).")
+@click.option("--quiet", is_flag=True, help="No progress bar, only the summary path.")
+def run(scenario: str, strategy: str | None, seed: int | None, overrides: tuple[str, ...],
+        out_dir: Path | None, backend: str, attach_port: int | None, gui: bool, quiet: bool) -> None:
+    """Simulate SCENARIO (a YAML file or a bundled name) and write its results."""
+    from tqdm import tqdm
+
+    from .runner import prepare_run
+    from .runner import run as run_prepared
+
+    scn = _load(scenario, overrides, strategy=strategy, seed=seed)
+    if gui or attach_port is not None:
+        backend = "traci"
+    try:
+        prep = prepare_run(scn)
+    except (ScenarioError, SumoStartError) as exc:
+        _fail(str(exc))
+    out = out_dir or Path("results") / scn.name / f"{scn.strategy}-seed{scn.seed}"
+
+    def ready(config: Path) -> None:
+        if attach_port is not None:
+            click.echo(f"waiting for SUMO: start it with\n  sumo-gui -c {config} --remote-port {attach_port}",
+                       err=True)
+
+    # the runner sends file descriptor 2 (SUMO's console chatter) to a log file while it
+    # simulates, so the progress bar writes to its own duplicate of the terminal
+    console = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
+    bar = tqdm(total=round(prep.end_s), unit="sim-s", file=console, leave=False,
+               disable=True if quiet else None)
+
+    def progress(t: float, end: float) -> None:
+        bar.update(round(min(t, end)) - bar.n)
+
+    try:
+        summary = run_prepared(prep, out, backend=backend, attach_port=attach_port, gui=gui,
+                               progress=progress, on_ready=ready)
+    except SumoStartError as exc:
+        bar.close()
+        _fail(str(exc))
+    except Exception as exc:  # noqa: BLE001 - any simulation failure: say it, keep error.json
+        bar.close()
+        _fail(f"run failed ({type(exc).__name__}: {exc}); details in {out / 'error.json'}",
+              EXIT_RUN_FAILED)
+    bar.close()
+    if not quiet:
+        keys = ("strategy", "seed", "vehicles_departed", "vehicles_arrived", "collisions",
+                "collisions_per_1000_veh", "deadlocks", "teleports", "mean_time_loss_s",
+                "throughput_veh_h", "wall_s")
+        width = max(map(len, keys))
+        for k in keys:
+            click.echo(f"{k:<{width}}  {summary[k]}")
+    click.echo(str(out / "summary.json"))
+
+
+@main.command()
+@click.argument("scenario")
+@set_option
+def validate(scenario: str, overrides: tuple[str, ...]) -> None:
+    """Check SCENARIO (schema, network, junctions, demand, SUMO options) without running it."""
+    from .runner import prepare_run
+
+    scn = _load(scenario, overrides)
+    try:
+        prep = prepare_run(scn)
+    except (ScenarioError, SumoStartError) as exc:
+        _fail(str(exc))
+    click.echo(f"ok: {scn.name}: network {prep.net_path.name}, junctions {', '.join(prep.network.junctions)}, "
+               f"{len(prep.vehicles)} vehicles planned, strategy {scn.strategy}")
+
+
+@main.group()
+def networks() -> None:
+    """Bundled networks (plain-XML sources built with netconvert)."""
+
+
+@networks.command("list")
+def networks_list() -> None:
+    """List the bundled networks."""
+    width = max(map(len, BUNDLED))
+    for name, source in BUNDLED.items():
+        click.echo(f"{name:<{width}}  {source.description}")
+
+
+@networks.command("build")
+@click.argument("name", required=False)
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("build/networks"), show_default=True)
+def networks_build(name: str | None, out_dir: Path) -> None:
+    """Build NAME (or every bundled network) into a folder for netedit / sumo-gui."""
+    names = [name] if name else list(BUNDLED)
+    for n in names:
+        try:
+            click.echo(str(build_network(n, out_dir)))
+        except ScenarioError as exc:
+            _fail(str(exc))
+
+
+@main.command("show")
+@click.argument("scenario")
+@set_option
+def show(scenario: str, overrides: tuple[str, ...]) -> None:
+    """Print SCENARIO with every default filled in (as JSON)."""
+    click.echo(json.dumps(_load(scenario, overrides).to_dict(), indent=2))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

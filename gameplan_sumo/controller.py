@@ -1,0 +1,81 @@
+"""The controller seam: read a snapshot each step, decide, return commands for vehicles.
+
+A controller sees only :class:`~gameplan_sumo.observation.Snapshot` (what sensors see)
+and returns plain command objects; the backend carries them out. Controllers never hold
+a SUMO connection, so the same decision logic can run on observations from anywhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntFlag
+from typing import Protocol, Union
+
+from .observation import Snapshot
+
+
+class SpeedMode(IntFlag):
+    """Bits of SUMO's ``vehicle.setSpeedMode`` (TraCI docs, "speed mode")."""
+
+    SAFE_SPEED = 1
+    MAX_ACCEL = 2
+    MAX_DECEL = 4
+    RIGHT_OF_WAY = 8  # yield to approaching foes (outside the junction)
+    RED_LIGHT_BRAKE = 16
+    IGNORE_FOES_INSIDE_JUNCTION = 32  # set = drive through foes already on the junction
+
+    @classmethod
+    def default(cls) -> SpeedMode:
+        """SUMO's default, 31: every check on."""
+        return cls.SAFE_SPEED | cls.MAX_ACCEL | cls.MAX_DECEL | cls.RIGHT_OF_WAY | cls.RED_LIGHT_BRAKE
+
+    @classmethod
+    def released(cls) -> SpeedMode:
+        """23: a vehicle the controller released goes regardless of approaching foes, but
+        respects vehicles already inside the junction."""
+        return cls.default() & ~cls.RIGHT_OF_WAY
+
+    @classmethod
+    def defector(cls) -> SpeedMode:
+        """55: a driver who breaks form also ignores vehicles inside the junction."""
+        return cls.released() | cls.IGNORE_FOES_INSIDE_JUNCTION
+
+
+@dataclass(frozen=True)
+class HoldAtStopLine:
+    """Stop ``vehicle`` on ``edge``/``lane_index`` at ``pos_m`` from the lane start, until released."""
+
+    vehicle: str
+    edge: str
+    lane_index: int
+    pos_m: float
+
+
+@dataclass(frozen=True)
+class Release:
+    """Let a held vehicle go."""
+
+    vehicle: str
+
+
+@dataclass(frozen=True)
+class SetSpeed:
+    """Target speed [m/s]; a negative value hands speed control back to SUMO."""
+
+    vehicle: str
+    speed_m_s: float
+
+
+@dataclass(frozen=True)
+class SetSpeedMode:
+    vehicle: str
+    mode: SpeedMode
+
+
+Command = Union[HoldAtStopLine, Release, SetSpeed, SetSpeedMode]
+
+
+class Controller(Protocol):
+    """A junction controller. ``decide`` is called once per simulation step."""
+
+    def decide(self, snapshot: Snapshot) -> list[Command]: ...

@@ -1,0 +1,120 @@
+"""Metrics of a run, read from SUMO's own XML outputs (the source of truth).
+
+Collisions come from SUMO's collision check (``--collision-output``), counted as unique
+unordered vehicle pairs; delays from tripinfo; crossings per junction from edgeData.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .junctions import JunctionModel
+
+TRIPINFO_COLUMNS = {
+    "depart": "depart_s",
+    "arrival": "arrival_s",
+    "duration": "duration_s",
+    "routeLength": "route_length_m",
+    "timeLoss": "time_loss_s",
+    "waitingTime": "waiting_time_s",
+    "departDelay": "depart_delay_s",
+}
+
+
+def read_tripinfo(path: Path) -> pd.DataFrame:
+    """One row per vehicle that departed; ``arrived`` is False for unfinished trips."""
+    rows = []
+    for _, el in ET.iterparse(path):
+        if el.tag == "tripinfo":
+            row = {"vehicle_id": el.get("id")}
+            row.update({col: float(el.get(attr, "nan")) for attr, col in TRIPINFO_COLUMNS.items()})
+            row["arrived"] = float(el.get("arrival", "-1")) >= 0 and el.get("vaporized", "") == ""
+            rows.append(row)
+            el.clear()
+    columns = ["vehicle_id", *TRIPINFO_COLUMNS.values(), "arrived"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+@dataclass(frozen=True)
+class Collision:
+    time_s: float
+    kind: str  # SUMO's type: collision, frontal, junction, ...
+    lane: str
+    collider: str
+    victim: str
+
+    @property
+    def pair(self) -> tuple[str, str]:
+        return tuple(sorted((self.collider, self.victim)))  # type: ignore[return-value]
+
+
+def read_collisions(path: Path) -> list[Collision]:
+    if not path.exists():
+        return []
+    return [
+        Collision(float(el.get("time", "nan")), el.get("type", ""), el.get("lane", ""),
+                  el.get("collider", ""), el.get("victim", ""))
+        for el in ET.parse(path).getroot().iter("collision")
+    ]
+
+
+def unique_pairs(collisions: list[Collision]) -> list[Collision]:
+    """First record of each unordered colliding pair (SUMO may report a pair repeatedly)."""
+    seen: dict[tuple[str, str], Collision] = {}
+    for c in sorted(collisions, key=lambda c: c.time_s):
+        seen.setdefault(c.pair, c)
+    return list(seen.values())
+
+
+def read_edge_entered(path: Path) -> dict[str, int]:
+    """Vehicles that entered each edge over the whole run (edgeData ``entered``)."""
+    entered: dict[str, int] = {}
+    if not path.exists():
+        return entered
+    for el in ET.parse(path).getroot().iter("edge"):
+        entered[el.get("id", "")] = entered.get(el.get("id", ""), 0) + int(float(el.get("entered", 0)))
+    return entered
+
+
+def read_teleports(statistics_path: Path) -> int:
+    el = ET.parse(statistics_path).getroot().find("teleports")
+    return int(el.get("total", 0)) if el is not None else 0
+
+
+def junction_crossings(junctions: dict[str, JunctionModel], entered: dict[str, int]) -> dict[str, int]:
+    """Vehicles that crossed each junction: entries into its outgoing edges (only reachable
+    through the junction; insertions count as departures, not entries)."""
+    return {jid: sum(entered.get(e, 0) for e in j.outgoing_edges) for jid, j in junctions.items()}
+
+
+def _mean(values: pd.Series) -> float | None:
+    values = values.dropna()
+    return round(float(values.mean()), 4) if len(values) else None
+
+
+def _p95(values: pd.Series) -> float | None:
+    values = values.dropna()
+    return round(float(np.percentile(values, 95)), 4) if len(values) else None
+
+
+def trip_metrics(trips: pd.DataFrame) -> dict[str, float | None]:
+    """Delay figures over finished trips [s]."""
+    done = trips[trips["arrived"]]
+    return {
+        "mean_time_loss_s": _mean(done["time_loss_s"]),
+        "p95_time_loss_s": _p95(done["time_loss_s"]),
+        "mean_waiting_time_s": _mean(done["waiting_time_s"]),
+        "p95_waiting_time_s": _p95(done["waiting_time_s"]),
+        "mean_time_to_goal_s": _mean(done["duration_s"]),
+        "mean_depart_delay_s": _mean(trips["depart_delay_s"]),
+    }
+
+
+def per_1000(count: int, vehicles: int) -> float:
+    return round(1000.0 * count / vehicles, 4) if vehicles else math.nan

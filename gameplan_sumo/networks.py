@@ -1,0 +1,136 @@
+"""Bundled SUMO networks: plain-XML sources under ``networks/``, built by netconvert on demand.
+
+Built networks are cached under ``$GAMEPLAN_SUMO_CACHE`` (default
+``~/.cache/gameplan-sumo/networks``), keyed by a hash of the source files, the netconvert
+options and the SUMO version, so a changed source is rebuilt and parallel runs never
+share a half-written file (builds go to a temporary folder and are renamed into place).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from .scenario import Scenario, ScenarioError
+from .sumo_tools import binary, sumo_version
+
+#: Options every bundled network is built with (internal links stay on: junction
+#: collisions are undetectable without them).
+NETCONVERT_OPTIONS: tuple[str, ...] = ("--no-turnarounds", "true")
+
+
+@dataclass(frozen=True)
+class NetworkSource:
+    """How to build one bundled network from files in ``networks/<folder>/``."""
+
+    name: str
+    folder: str
+    node_file: str
+    edge_file: str
+    connection_file: str | None
+    description: str
+
+    def files(self, root: Path) -> list[Path]:
+        names = [self.node_file, self.edge_file, self.connection_file]
+        return [root / self.folder / n for n in names if n]
+
+
+BUNDLED: dict[str, NetworkSource] = {
+    s.name: s
+    for s in (
+        NetworkSource("intersection", "intersection", "right_before_left.nod.xml",
+                      "intersection.edg.xml", None,
+                      "4-way crossing, 200 m arms, 2 lanes each way, right_before_left (junction C)"),
+        NetworkSource("intersection_allway_stop", "intersection", "allway_stop.nod.xml",
+                      "intersection.edg.xml", None,
+                      "4-way crossing as 'intersection', all-way stop (junction C)"),
+        NetworkSource("intersection_priority", "intersection", "priority.nod.xml",
+                      "intersection.edg.xml", None,
+                      "4-way crossing as 'intersection', E-W road has priority (junction C)"),
+        NetworkSource("roundabout", "roundabout", "roundabout.nod.xml", "roundabout.edg.xml", None,
+                      "4-arm single-lane roundabout, radius 20 m (entry junctions RN, RW, RS, RE)"),
+        NetworkSource("merge", "merge", "merge.nod.xml", "merge.edg.xml", "merge.con.xml",
+                      "highway on-ramp: 2-lane main road + 1-lane ramp zipping at junction Z"),
+    )
+}
+
+
+def package_data_dir(kind: str) -> Path:
+    """Folder of bundled ``networks`` or ``scenarios``: inside an installed wheel, or the checkout."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "_bundled" / kind, here.parent / kind):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError(f"bundled {kind} folder not found next to {here}")
+
+
+def cache_dir() -> Path:
+    env = os.environ.get("GAMEPLAN_SUMO_CACHE")
+    base = Path(env) if env else Path.home() / ".cache" / "gameplan-sumo"
+    return base / "networks"
+
+
+def source_hash(source: NetworkSource) -> str:
+    digest = hashlib.sha256()
+    for path in source.files(package_data_dir("networks")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    digest.update(" ".join(NETCONVERT_OPTIONS).encode())
+    digest.update(sumo_version().encode())
+    return digest.hexdigest()[:16]
+
+
+def build_network(name: str, out_dir: Path | None = None) -> Path:
+    """Build bundled network ``name`` and return the path of its ``.net.xml``.
+
+    With ``out_dir`` the net is written there (for netedit / sumo-gui); otherwise into the
+    cache, reusing an earlier build of the same sources.
+    """
+    if name not in BUNDLED:
+        raise ScenarioError(f"network: unknown bundled network {name!r} (bundled: {', '.join(BUNDLED)})")
+    source = BUNDLED[name]
+    if out_dir is None:
+        target_dir = cache_dir() / f"{name}-{source_hash(source)}"
+        target = target_dir / f"{name}.net.xml"
+        if target.exists():
+            return target
+    else:
+        target_dir = Path(out_dir)
+        target = target_dir / f"{name}.net.xml"
+    target_dir.mkdir(parents=True, exist_ok=True)
+    root = package_data_dir("networks")
+    with tempfile.TemporaryDirectory(dir=target_dir, prefix=".build-") as tmp:
+        tmp_net = Path(tmp) / target.name
+        cmd = [binary("netconvert"), "--node-files", str(root / source.folder / source.node_file),
+               "--edge-files", str(root / source.folder / source.edge_file)]
+        if source.connection_file:
+            cmd += ["--connection-files", str(root / source.folder / source.connection_file)]
+        cmd += [*NETCONVERT_OPTIONS, "--output-file", str(tmp_net)]
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if proc.returncode != 0 or not tmp_net.exists():
+            detail = (proc.stderr or proc.stdout).strip().splitlines()
+            raise RuntimeError(f"netconvert failed for {name}: {detail[0] if detail else proc.returncode}")
+        os.replace(tmp_net, target)
+    return target
+
+
+def resolve_network(scenario: Scenario) -> Path:
+    """Path of the scenario's ``.net.xml``: a bundled build, or the user's file (checked to exist)."""
+    if scenario.network in BUNDLED:
+        return build_network(scenario.network)
+    path = Path(scenario.network).expanduser()
+    if not path.is_absolute() and scenario.base_dir and (Path(scenario.base_dir) / path).exists():
+        path = Path(scenario.base_dir) / path
+    if not path.exists():
+        raise ScenarioError(
+            f"network: {scenario.network!r} is neither a bundled network "
+            f"({', '.join(BUNDLED)}) nor an existing file"
+        )
+    if not path.name.endswith((".net.xml", ".net.xml.gz")):
+        raise ScenarioError(f"network: {path} is not a SUMO network (expected a .net.xml file)")
+    return path.resolve()
+

@@ -1,0 +1,103 @@
+"""The simulated humans: hidden valuations and the driving styles that follow from them.
+
+Each driver gets a private valuation (impatience) ``v`` in [0, 1] and a class. The class
+fixes a valuation range; within it, every SUMO car-following and junction parameter is
+interpolated linearly in ``v``, so styles are continuous within a class and more
+impatient drivers drive harder. The aggressive class is centred on the type measured in
+``docs/experiment-design.md`` to make SUMO's own right of way collide; the conservative
+class never ignores foes. This is ground truth: it goes into each vehicle's own vType and
+the results table, never into a :class:`~gameplan_sumo.observation.Snapshot`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DriverClass:
+    """A class of drivers: a valuation range and SUMO vType parameters at both ends of it."""
+
+    name: str
+    valuation_range: tuple[float, float]
+    #: vType attribute -> (value at the low valuation, value at the high valuation).
+    params: dict[str, tuple[float, float]]
+    color: str
+
+    def vtype_params(self, valuation: float) -> dict[str, float]:
+        lo, hi = self.valuation_range
+        w = 0.0 if hi == lo else (valuation - lo) / (hi - lo)
+        return {k: round(a + w * (b - a), 4) for k, (a, b) in self.params.items()}
+
+
+CONSERVATIVE = DriverClass(
+    name="conservative",
+    valuation_range=(0.0, 0.4),
+    params={
+        "speedFactor": (0.85, 0.95),
+        "accel": (2.4, 2.8),  # [m/s2]
+        "decel": (4.5, 4.5),  # [m/s2]
+        "tau": (1.6, 1.4),  # [s] desired time headway
+        "sigma": (0.5, 0.5),
+        "impatience": (0.0, 0.0),
+        "lcAssertive": (1.0, 1.0),
+    },
+    color="0,90,255",
+)
+
+AGGRESSIVE = DriverClass(
+    name="aggressive",
+    valuation_range=(0.6, 1.0),
+    params={
+        "speedFactor": (1.1, 1.3),
+        "accel": (3.0, 4.0),  # [m/s2]
+        "decel": (5.5, 6.5),  # [m/s2]
+        "tau": (0.7, 0.5),  # [s]
+        "sigma": (0.6, 0.6),
+        "impatience": (1.0, 1.0),
+        "lcAssertive": (4.0, 6.0),
+        "jmIgnoreFoeProb": (0.4, 0.6),
+        "jmIgnoreFoeSpeed": (10.0, 10.0),  # [m/s]
+        "jmIgnoreJunctionFoeProb": (0.2, 0.4),
+    },
+    color="230,30,30",
+)
+
+
+@dataclass(frozen=True)
+class Driver:
+    driver_class: str
+    valuation: float
+    vtype_params: dict[str, float] = field(repr=False)
+    color: str = field(repr=False, default="")
+
+    @property
+    def aggressive(self) -> bool:
+        return self.driver_class == AGGRESSIVE.name
+
+
+def draw_drivers(
+    n: int,
+    rng: np.random.Generator,
+    aggressive_share: float = 0.0,
+    aggressive_count: int | None = None,
+) -> list[Driver]:
+    """Draw ``n`` drivers: each aggressive with probability ``aggressive_share``, or exactly
+    ``aggressive_count`` of them aggressive (chosen at random) when that is given."""
+    if aggressive_count is not None:
+        if aggressive_count > n:
+            raise ValueError(f"{aggressive_count} aggressive drivers requested among {n} vehicles")
+        is_aggr = np.zeros(n, dtype=bool)
+        is_aggr[rng.choice(n, size=aggressive_count, replace=False)] = True
+    else:
+        is_aggr = rng.random(n) < aggressive_share
+    u = rng.random(n)
+    drivers = []
+    for aggr, ui in zip(is_aggr, u):
+        cls = AGGRESSIVE if aggr else CONSERVATIVE
+        lo, hi = cls.valuation_range
+        v = round(lo + ui * (hi - lo), 6)
+        drivers.append(Driver(cls.name, v, cls.vtype_params(v), cls.color))
+    return drivers
