@@ -8,6 +8,8 @@ fastest there), subscriptions with TraCI (essential there, one call is ~150 us).
 
 from __future__ import annotations
 
+import contextlib
+import io
 import itertools
 import subprocess
 from typing import Any, Protocol
@@ -109,7 +111,8 @@ class TraciBackend:
                 cmd = [binary("sumo-gui" if gui else "sumo"), *sumo_args]
                 if gui:
                     cmd += ["--start", "--quit-on-end"]
-                t.start(cmd, label=self._label, doSwitch=False, stdout=subprocess.DEVNULL)
+                with contextlib.redirect_stdout(io.StringIO()):  # traci prints its retries
+                    t.start(cmd, label=self._label, doSwitch=False, stdout=subprocess.DEVNULL)
                 self.api = t.getConnection(self._label)
         except (t.TraCIException, t.FatalTraCIError) as exc:
             raise SumoStartError(f"SUMO did not start or could not be reached: {exc}") from None

@@ -92,7 +92,10 @@ def run(scenario: str, strategy: str | None, seed: int | None, overrides: tuple[
 
     # the runner sends file descriptor 2 (SUMO's console chatter) to a log file while it
     # simulates, so the progress bar writes to its own duplicate of the terminal
-    console = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
+    try:
+        console = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
+    except (AttributeError, OSError, ValueError):  # stderr is not a real file (e.g. in tests)
+        console = sys.stderr
     bar = tqdm(total=round(prep.end_s), unit="sim-s", file=console, leave=False,
                disable=True if quiet else None)
 

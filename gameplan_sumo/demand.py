@@ -13,6 +13,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
+import pandas as pd
 
 from .junctions import NetworkModel
 from .population import Driver, draw_drivers
@@ -97,7 +98,11 @@ def write_routes(vehicles: list[PlannedVehicle], path: Path) -> None:
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
-def ground_truth_rows(vehicles: list[PlannedVehicle]) -> list[dict]:
+GROUND_TRUTH_COLUMNS = ("vehicle_id", "planned_depart_s", "approach", "destination", "episode",
+                        "driver_class", "aggressive", "valuation")
+
+
+def ground_truth_frame(vehicles: list[PlannedVehicle]) -> pd.DataFrame:
     """Per-vehicle ground truth for evaluation (never passed to a controller)."""
     rows = []
     for v in vehicles:
@@ -113,4 +118,4 @@ def ground_truth_rows(vehicles: list[PlannedVehicle]) -> list[dict]:
         }
         row.update({f"style_{k}": val for k, val in v.driver.vtype_params.items()})
         rows.append(row)
-    return rows
+    return pd.DataFrame(rows, columns=None if rows else list(GROUND_TRUTH_COLUMNS))

@@ -27,7 +27,7 @@ from . import __version__
 from .backend import SumoStartError, apply_commands, make_backend
 from .controller import Controller
 from .deadlock import DeadlockDetector
-from .demand import PlannedVehicle, ground_truth_rows, plan_vehicles, write_routes
+from .demand import PlannedVehicle, ground_truth_frame, plan_vehicles, write_routes
 from .junctions import NetworkModel, load_network_model
 from .metrics import (
     junction_crossings,
@@ -183,17 +183,18 @@ def run(
     started = time.perf_counter()
     sim = make_backend(backend, attach_port)
     try:
-        with _console_to(out_dir / CONSOLE_LOG):
-            sim.start(["--configuration-file", str(config.resolve())], gui=gui)
-            detector, sim_end_s = _simulate(prep, sim, progress)
+        try:
+            with _console_to(out_dir / CONSOLE_LOG):
+                sim.start(["--configuration-file", str(config.resolve())], gui=gui)
+                detector, sim_end_s = _simulate(prep, sim, progress)
+        finally:
+            sim.close()  # also flushes SUMO's output files
+        wall_s = time.perf_counter() - started
+        summary = _summarise(prep, out_dir, backend, detector, sim_end_s, wall_s)
     except BaseException as exc:
-        sim.close()
         _write_json_atomic(out_dir / ERROR, {"error": f"{type(exc).__name__}: {exc}",
                                               "sumo_log": _log_tail(out_dir / SUMO_LOG)})
         raise
-    sim.close()
-    wall_s = time.perf_counter() - started
-    summary = _summarise(prep, out_dir, backend, detector, sim_end_s, wall_s)
     _write_json_atomic(out_dir / SUMMARY, summary)
     return summary
 
@@ -263,8 +264,9 @@ def _summarise(prep: PreparedRun, out_dir: Path, backend: str, detector: Deadloc
     crossings = junction_crossings(prep.network.junctions, read_edge_entered(out_dir / EDGEDATA))
     sim_hours = sim_end_s / 3600.0 if sim_end_s > 0 else float("nan")
 
-    truth = pd.DataFrame(ground_truth_rows(prep.vehicles))
-    vehicles = truth.merge(trips, on="vehicle_id", how="left")
+    truth = ground_truth_frame(prep.vehicles)
+    # outer: vehicles from extra route files (sumo.options) count too, without ground truth
+    vehicles = truth.merge(trips, on="vehicle_id", how="outer", sort=False)
     vehicles["departed"] = vehicles["depart_s"].notna()
     vehicles["arrived"] = vehicles["arrived"].astype("boolean").fillna(False).astype(bool)
     hits: dict[str, int] = {}
@@ -297,7 +299,7 @@ def _summarise(prep: PreparedRun, out_dir: Path, backend: str, detector: Deadloc
         "aggressive_count": s.drivers.aggressive_count,
         "speed_limit_m_s": s.speed_limit_m_s,
         "vehicles_planned": len(prep.vehicles),
-        "vehicles_aggressive": int(truth["aggressive"].sum()) if len(truth) else 0,
+        "vehicles_aggressive": int(truth["aggressive"].sum()),
         "vehicles_departed": departed,
         "vehicles_arrived": arrived,
         "collisions": len(pairs),

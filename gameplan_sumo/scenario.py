@@ -199,7 +199,7 @@ def _key_lines(text: str) -> dict[str, int]:
 def _build(cls: type, data: Any, prefix: str) -> Any:
     """Build dataclass ``cls`` from a mapping, checking unknown keys and types."""
     if not isinstance(data, dict):
-        raise ScenarioError(f"{prefix or 'scenario'}: expected a section (mapping), got {data!r}")
+        raise ScenarioError(f"{prefix.rstrip('.') or 'scenario'}: expected a section (mapping), got {data!r}")
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(map(str, data)) - set(fields))

@@ -1,0 +1,44 @@
+"""Shared fixtures. Networks are built into a per-session cache, never the user's."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import pytest
+
+_CACHE = tempfile.mkdtemp(prefix="gameplan-sumo-test-cache-")
+os.environ["GAMEPLAN_SUMO_CACHE"] = _CACHE
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ROOT / "scenarios"
+
+
+@pytest.fixture
+def scenario_file(tmp_path: Path):
+    """Write a scenario YAML (text) into tmp_path and return its path."""
+
+    def write(text: str, name: str = "scn.yaml") -> Path:
+        path = tmp_path / name
+        path.write_text(text, encoding="utf-8")
+        return path
+
+    return write
+
+
+@pytest.fixture
+def simulate(tmp_path: Path):
+    """Run a scenario (path or bundled name) with overrides in real SUMO; return (summary, folder)."""
+    from gameplan_sumo.runner import prepare_run, run
+    from gameplan_sumo.scenario import load_scenario
+
+    counter = iter(range(1000))
+
+    def go(scenario: str | Path, *overrides: str, backend: str = "libsumo", **kwargs):
+        path = scenario if isinstance(scenario, Path) else SCENARIOS / f"{scenario}.yaml"
+        prep = prepare_run(load_scenario(path, overrides))
+        out = tmp_path / f"run{next(counter)}"
+        return run(prep, out, backend=backend, **kwargs), out
+
+    return go
