@@ -42,9 +42,17 @@ def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Sna
     """rows: (x, y, speed, angle, lane, lane_pos) per vehicle, aligned with ``ids``."""
     if not ids:
         return Snapshot.empty(time_s)
-    x, y, speed, angle, lane, pos = zip(*rows)
-    return Snapshot(time_s, tuple(ids), np.asarray(x), np.asarray(y), np.asarray(speed),
-                    np.asarray(angle), tuple(lane), np.asarray(pos))
+    x, y, speed, angle, lane, pos = zip(*rows, strict=True)
+    return Snapshot(
+        time_s,
+        tuple(ids),
+        np.asarray(x),
+        np.asarray(y),
+        np.asarray(speed),
+        np.asarray(angle),
+        tuple(lane),
+        np.asarray(pos),
+    )
 
 
 class LibsumoBackend:
@@ -74,15 +82,15 @@ class LibsumoBackend:
     def snapshot(self) -> Snapshot:
         v = self.api.vehicle
         ids = list(v.getIDList())
-        rows = [(*v.getPosition(i), v.getSpeed(i), v.getAngle(i), v.getLaneID(i), v.getLanePosition(i))
-                for i in ids]
+        rows = [
+            (*v.getPosition(i), v.getSpeed(i), v.getAngle(i), v.getLaneID(i), v.getLanePosition(i))
+            for i in ids
+        ]
         return _snapshot_from_rows(self.time_s(), ids, rows)
 
     def close(self) -> None:
-        try:
+        with contextlib.suppress(Exception):  # closing a simulation that failed to start
             self.api.close()
-        except Exception:  # noqa: BLE001 - closing a simulation that failed to start
-            pass
 
 
 class TraciBackend:
@@ -96,7 +104,13 @@ class TraciBackend:
         import traci.constants as tc
 
         self._traci = traci
-        self._vars = (tc.VAR_POSITION, tc.VAR_SPEED, tc.VAR_ANGLE, tc.VAR_LANE_ID, tc.VAR_LANEPOSITION)
+        self._vars = (
+            tc.VAR_POSITION,
+            tc.VAR_SPEED,
+            tc.VAR_ANGLE,
+            tc.VAR_LANE_ID,
+            tc.VAR_LANEPOSITION,
+        )
         self._attach_port = attach_port
         self._retries = connect_retries
         self._label = f"gameplan-sumo-{next(self._labels)}"
@@ -106,7 +120,9 @@ class TraciBackend:
         t = self._traci
         try:
             if self._attach_port is not None:
-                self.api = t.connect(port=self._attach_port, numRetries=self._retries, label=self._label)
+                self.api = t.connect(
+                    port=self._attach_port, numRetries=self._retries, label=self._label
+                )
             else:
                 cmd = [binary("sumo-gui" if gui else "sumo"), *sumo_args]
                 if gui:
@@ -133,7 +149,10 @@ class TraciBackend:
         results = self.api.vehicle.getAllSubscriptionResults()
         ids = sorted(results, key=self._order_key())
         p, s, a, ln, lp = self._vars
-        rows = [(*results[i][p], results[i][s], results[i][a], results[i][ln], results[i][lp]) for i in ids]
+        rows = [
+            (*results[i][p], results[i][s], results[i][a], results[i][ln], results[i][lp])
+            for i in ids
+        ]
         return _snapshot_from_rows(self.time_s(), ids, rows)
 
     def _order_key(self):
@@ -144,10 +163,8 @@ class TraciBackend:
 
     def close(self) -> None:
         if self.api is not None:
-            try:
+            with contextlib.suppress(Exception):  # the SUMO process may already be gone
                 self.api.close()
-            except Exception:  # noqa: BLE001 - the SUMO process may already be gone
-                pass
             self.api = None
 
 
@@ -174,8 +191,13 @@ def apply_commands(api: Any, commands: list) -> list[tuple[object, str]]:
     for cmd in commands:
         try:
             if isinstance(cmd, HoldAtStopLine):
-                api.vehicle.setStop(cmd.vehicle, cmd.edge, pos=cmd.pos_m, laneIndex=cmd.lane_index,
-                                    duration=HOLD_DURATION_S)
+                api.vehicle.setStop(
+                    cmd.vehicle,
+                    cmd.edge,
+                    pos=cmd.pos_m,
+                    laneIndex=cmd.lane_index,
+                    duration=HOLD_DURATION_S,
+                )
             elif isinstance(cmd, Release):
                 api.vehicle.resume(cmd.vehicle)
             elif isinstance(cmd, SetSpeed):

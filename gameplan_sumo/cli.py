@@ -46,8 +46,13 @@ def _load(arg: str, overrides: tuple[str, ...], **fields: object) -> Scenario:
         raise  # unreachable; keeps type checkers content
 
 
-set_option = click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-                          help="Override a scenario field, e.g. --set drivers.aggressive_share=0.5")
+set_option = click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a scenario field, e.g. --set drivers.aggressive_share=0.5",
+)
 
 
 @click.group()
@@ -61,15 +66,35 @@ def main() -> None:
 @click.option("--strategy", type=click.Choice(available_strategies()), help="Junction strategy.")
 @click.option("--seed", type=int, help="Seed of the demand, the drivers and SUMO.")
 @set_option
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Result folder [default: results/<scenario>/<strategy>-seed<seed>].")
-@click.option("--backend", type=click.Choice(["libsumo", "traci"]), default="libsumo", show_default=True)
-@click.option("--attach", "attach_port", type=int, metavar="PORT",
-              help="Attach (TraCI) to a SUMO started with --remote-port PORT on the written run.sumocfg.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Result folder [default: results/<scenario>/<strategy>-seed<seed>].",
+)
+@click.option(
+    "--backend", type=click.Choice(["libsumo", "traci"]), default="libsumo", show_default=True
+)
+@click.option(
+    "--attach",
+    "attach_port",
+    type=int,
+    metavar="PORT",
+    help="Attach (TraCI) to a SUMO started with --remote-port PORT on the written run.sumocfg.",
+)
 @click.option("--gui", is_flag=True, help="Run in sumo-gui (TraCI backend).")
 @click.option("--quiet", is_flag=True, help="No progress bar, only the summary path.")
-def run(scenario: str, strategy: str | None, seed: int | None, overrides: tuple[str, ...],
-        out_dir: Path | None, backend: str, attach_port: int | None, gui: bool, quiet: bool) -> None:
+def run(
+    scenario: str,
+    strategy: str | None,
+    seed: int | None,
+    overrides: tuple[str, ...],
+    out_dir: Path | None,
+    backend: str,
+    attach_port: int | None,
+    gui: bool,
+    quiet: bool,
+) -> None:
     """Simulate SCENARIO (a YAML file or a bundled name) and write its results."""
     from tqdm import tqdm
 
@@ -87,8 +112,10 @@ def run(scenario: str, strategy: str | None, seed: int | None, overrides: tuple[
 
     def ready(config: Path) -> None:
         if attach_port is not None:
-            click.echo(f"waiting for SUMO: start it with\n  sumo-gui -c {config} --remote-port {attach_port}",
-                       err=True)
+            click.echo(
+                f"waiting for SUMO: start it with\n  sumo-gui -c {config} --remote-port {attach_port}",
+                err=True,
+            )
 
     # the runner sends file descriptor 2 (SUMO's console chatter) to a log file while it
     # simulates, so the progress bar writes to its own duplicate of the terminal
@@ -96,27 +123,51 @@ def run(scenario: str, strategy: str | None, seed: int | None, overrides: tuple[
         console = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
     except (AttributeError, OSError, ValueError):  # stderr is not a real file (e.g. in tests)
         console = sys.stderr
-    bar = tqdm(total=round(prep.end_s), unit="sim-s", file=console, leave=False,
-               disable=True if quiet else None)
+    bar = tqdm(
+        total=round(prep.end_s),
+        unit="sim-s",
+        file=console,
+        leave=False,
+        disable=True if quiet else None,
+    )
 
     def progress(t: float, end: float) -> None:
         bar.update(round(min(t, end)) - bar.n)
 
     try:
-        summary = run_prepared(prep, out, backend=backend, attach_port=attach_port, gui=gui,
-                               progress=progress, on_ready=ready)
+        summary = run_prepared(
+            prep,
+            out,
+            backend=backend,
+            attach_port=attach_port,
+            gui=gui,
+            progress=progress,
+            on_ready=ready,
+        )
     except SumoStartError as exc:
         bar.close()
         _fail(str(exc))
     except Exception as exc:  # noqa: BLE001 - any simulation failure: say it, keep error.json
         bar.close()
-        _fail(f"run failed ({type(exc).__name__}: {exc}); details in {out / 'error.json'}",
-              EXIT_RUN_FAILED)
+        _fail(
+            f"run failed ({type(exc).__name__}: {exc}); details in {out / 'error.json'}",
+            EXIT_RUN_FAILED,
+        )
     bar.close()
     if not quiet:
-        keys = ("strategy", "seed", "vehicles_departed", "vehicles_arrived", "collisions",
-                "collisions_per_1000_veh", "deadlocks", "teleports", "mean_time_loss_s",
-                "throughput_veh_h", "wall_s")
+        keys = (
+            "strategy",
+            "seed",
+            "vehicles_departed",
+            "vehicles_arrived",
+            "collisions",
+            "collisions_per_1000_veh",
+            "deadlocks",
+            "teleports",
+            "mean_time_loss_s",
+            "throughput_veh_h",
+            "wall_s",
+        )
         width = max(map(len, keys))
         for k in keys:
             click.echo(f"{k:<{width}}  {summary[k]}")
@@ -135,8 +186,10 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
         prep = prepare_run(scn)
     except (ScenarioError, SumoStartError) as exc:
         _fail(str(exc))
-    click.echo(f"ok: {scn.name}: network {prep.net_path.name}, junctions {', '.join(prep.network.junctions)}, "
-               f"{len(prep.vehicles)} vehicles planned, strategy {scn.strategy}")
+    click.echo(
+        f"ok: {scn.name}: network {prep.net_path.name}, junctions {', '.join(prep.network.junctions)}, "
+        f"{len(prep.vehicles)} vehicles planned, strategy {scn.strategy}"
+    )
 
 
 @main.group()
@@ -154,8 +207,13 @@ def networks_list() -> None:
 
 @networks.command("build")
 @click.argument("name", required=False)
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              default=Path("build/networks"), show_default=True)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("build/networks"),
+    show_default=True,
+)
 def networks_build(name: str | None, out_dir: Path) -> None:
     """Build NAME (or every bundled network) into a folder for netedit / sumo-gui."""
     names = [name] if name else list(BUNDLED)

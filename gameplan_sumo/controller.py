@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntFlag
-from typing import Protocol, Union
+from typing import Protocol
 
 from .observation import Snapshot
 
@@ -27,7 +27,9 @@ class SpeedMode(IntFlag):
     @classmethod
     def default(cls) -> SpeedMode:
         """SUMO's default, 31: every check on."""
-        return cls.SAFE_SPEED | cls.MAX_ACCEL | cls.MAX_DECEL | cls.RIGHT_OF_WAY | cls.RED_LIGHT_BRAKE
+        return (
+            cls.SAFE_SPEED | cls.MAX_ACCEL | cls.MAX_DECEL | cls.RIGHT_OF_WAY | cls.RED_LIGHT_BRAKE
+        )
 
     @classmethod
     def released(cls) -> SpeedMode:
@@ -72,7 +74,7 @@ class SetSpeedMode:
     mode: SpeedMode
 
 
-Command = Union[HoldAtStopLine, Release, SetSpeed, SetSpeedMode]
+Command = HoldAtStopLine | Release | SetSpeed | SetSpeedMode
 
 
 class Controller(Protocol):

@@ -59,7 +59,9 @@ class DeadlockDetector:
         leads = self._index.leads(snap)
         new = []
         for jid, state in self._state.items():
-            standing = [i for i in leads.get(jid, ()) if snap.speed_m_s[i] <= self.speed_threshold_m_s]
+            standing = [
+                i for i in leads.get(jid, ()) if snap.speed_m_s[i] <= self.speed_threshold_m_s
+            ]
             quiet = len(standing) >= 2 and jid not in moving_inside
             if not quiet:
                 if state.open_event is not None:
@@ -70,8 +72,9 @@ class DeadlockDetector:
             if state.quiet_since is None:
                 state.quiet_since = snap.time_s
             if state.open_event is None and snap.time_s - state.quiet_since >= self.standstill_s:
-                event = DeadlockEvent(jid, state.quiet_since, snap.time_s,
-                                      tuple(snap.ids[i] for i in standing))
+                event = DeadlockEvent(
+                    jid, state.quiet_since, snap.time_s, tuple(snap.ids[i] for i in standing)
+                )
                 state.open_event = event
                 self.events.append(event)
                 new.append(event)

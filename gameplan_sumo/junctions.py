@@ -94,10 +94,13 @@ def load_network_model(path: Path, junction_ids: list[str] | str = "auto") -> Ne
             if path_edges:
                 routes[(src, dst)] = tuple(e.getID() for e in path_edges)
     return NetworkModel(
-        path=path, junctions=junctions, source_edges=sources, sink_edges=sinks,
-        routes=routes, normal_edges=tuple(e.getID() for e in edges),
+        path=path,
+        junctions=junctions,
+        source_edges=sources,
+        sink_edges=sinks,
+        routes=routes,
+        normal_edges=tuple(e.getID() for e in edges),
     )
-
 
 
 def internal_lane_junction(lane_id: str) -> str | None:
@@ -114,14 +117,16 @@ class ActiveAgentIndex:
     it is within ``zone_length_m`` of it. Queued vehicles behind a lead are not active.
     """
 
-    def __init__(self, junctions: dict[str, JunctionModel] | list[JunctionModel], zone_length_m: float):
+    def __init__(
+        self, junctions: dict[str, JunctionModel] | list[JunctionModel], zone_length_m: float
+    ):
         models = junctions.values() if isinstance(junctions, dict) else junctions
         self.zone_length_m = zone_length_m
         #: lane id -> (junction id, lane length [m])
         self.lanes: dict[str, tuple[str, float]] = {
             lane: (j.id, length)
             for j in models
-            for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m)
+            for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
         }
 
     def leads(self, snapshot: Snapshot) -> dict[str, list[int]]:

@@ -34,7 +34,9 @@ def read_tripinfo(path: Path) -> pd.DataFrame:
         if el.tag == "tripinfo":
             row = {"vehicle_id": el.get("id")}
             row.update({col: float(el.get(attr, "nan")) for attr, col in TRIPINFO_COLUMNS.items()})
-            row["arrived"] = float(el.get("arrival", "-1")) >= 0 and el.get("vaporized", "") == ""
+            row["arrived"] = row["arrival_s"] >= 0 and el.get("vaporized", "") == ""
+            if not row["arrived"]:  # SUMO writes -1 for unfinished trips
+                row["arrival_s"] = row["duration_s"] = math.nan
             rows.append(row)
             el.clear()
     columns = ["vehicle_id", *TRIPINFO_COLUMNS.values(), "arrived"]
@@ -58,8 +60,13 @@ def read_collisions(path: Path) -> list[Collision]:
     if not path.exists():
         return []
     return [
-        Collision(float(el.get("time", "nan")), el.get("type", ""), el.get("lane", ""),
-                  el.get("collider", ""), el.get("victim", ""))
+        Collision(
+            float(el.get("time", "nan")),
+            el.get("type", ""),
+            el.get("lane", ""),
+            el.get("collider", ""),
+            el.get("victim", ""),
+        )
         for el in ET.parse(path).getroot().iter("collision")
     ]
 
@@ -78,7 +85,9 @@ def read_edge_entered(path: Path) -> dict[str, int]:
     if not path.exists():
         return entered
     for el in ET.parse(path).getroot().iter("edge"):
-        entered[el.get("id", "")] = entered.get(el.get("id", ""), 0) + int(float(el.get("entered", 0)))
+        entered[el.get("id", "")] = entered.get(el.get("id", ""), 0) + int(
+            float(el.get("entered", 0))
+        )
     return entered
 
 
@@ -87,7 +96,9 @@ def read_teleports(statistics_path: Path) -> int:
     return int(el.get("total", 0)) if el is not None else 0
 
 
-def junction_crossings(junctions: dict[str, JunctionModel], entered: dict[str, int]) -> dict[str, int]:
+def junction_crossings(
+    junctions: dict[str, JunctionModel], entered: dict[str, int]
+) -> dict[str, int]:
     """Vehicles that crossed each junction: entries into its outgoing edges (only reachable
     through the junction; insertions count as departures, not entries)."""
     return {jid: sum(entered.get(e, 0) for e in j.outgoing_edges) for jid, j in junctions.items()}

@@ -42,19 +42,46 @@ class NetworkSource:
 BUNDLED: dict[str, NetworkSource] = {
     s.name: s
     for s in (
-        NetworkSource("intersection", "intersection", "right_before_left.nod.xml",
-                      "intersection.edg.xml", None,
-                      "4-way crossing, 200 m arms, 2 lanes each way, right_before_left (junction C)"),
-        NetworkSource("intersection_allway_stop", "intersection", "allway_stop.nod.xml",
-                      "intersection.edg.xml", None,
-                      "4-way crossing as 'intersection', all-way stop (junction C)"),
-        NetworkSource("intersection_priority", "intersection", "priority.nod.xml",
-                      "intersection.edg.xml", None,
-                      "4-way crossing as 'intersection', E-W road has priority (junction C)"),
-        NetworkSource("roundabout", "roundabout", "roundabout.nod.xml", "roundabout.edg.xml", None,
-                      "4-arm single-lane roundabout, radius 20 m (entry junctions RN, RW, RS, RE)"),
-        NetworkSource("merge", "merge", "merge.nod.xml", "merge.edg.xml", "merge.con.xml",
-                      "highway on-ramp: 2-lane main road + 1-lane ramp zipping at junction Z"),
+        NetworkSource(
+            "intersection",
+            "intersection",
+            "right_before_left.nod.xml",
+            "intersection.edg.xml",
+            None,
+            "4-way crossing, 200 m arms, 2 lanes each way, right_before_left (junction C)",
+        ),
+        NetworkSource(
+            "intersection_allway_stop",
+            "intersection",
+            "allway_stop.nod.xml",
+            "intersection.edg.xml",
+            None,
+            "4-way crossing as 'intersection', all-way stop (junction C)",
+        ),
+        NetworkSource(
+            "intersection_priority",
+            "intersection",
+            "priority.nod.xml",
+            "intersection.edg.xml",
+            None,
+            "4-way crossing as 'intersection', E-W road has priority (junction C)",
+        ),
+        NetworkSource(
+            "roundabout",
+            "roundabout",
+            "roundabout.nod.xml",
+            "roundabout.edg.xml",
+            None,
+            "4-arm single-lane roundabout, radius 20 m (entry junctions RN, RW, RS, RE)",
+        ),
+        NetworkSource(
+            "merge",
+            "merge",
+            "merge.nod.xml",
+            "merge.edg.xml",
+            "merge.con.xml",
+            "highway on-ramp: 2-lane main road + 1-lane ramp zipping at junction Z",
+        ),
     )
 }
 
@@ -91,7 +118,9 @@ def build_network(name: str, out_dir: Path | None = None) -> Path:
     cache, reusing an earlier build of the same sources.
     """
     if name not in BUNDLED:
-        raise ScenarioError(f"network: unknown bundled network {name!r} (bundled: {', '.join(BUNDLED)})")
+        raise ScenarioError(
+            f"network: unknown bundled network {name!r} (bundled: {', '.join(BUNDLED)})"
+        )
     source = BUNDLED[name]
     if out_dir is None:
         target_dir = cache_dir() / f"{name}-{source_hash(source)}"
@@ -105,15 +134,22 @@ def build_network(name: str, out_dir: Path | None = None) -> Path:
     root = package_data_dir("networks")
     with tempfile.TemporaryDirectory(dir=target_dir, prefix=".build-") as tmp:
         tmp_net = Path(tmp) / target.name
-        cmd = [binary("netconvert"), "--node-files", str(root / source.folder / source.node_file),
-               "--edge-files", str(root / source.folder / source.edge_file)]
+        cmd = [
+            binary("netconvert"),
+            "--node-files",
+            str(root / source.folder / source.node_file),
+            "--edge-files",
+            str(root / source.folder / source.edge_file),
+        ]
         if source.connection_file:
             cmd += ["--connection-files", str(root / source.folder / source.connection_file)]
         cmd += [*NETCONVERT_OPTIONS, "--output-file", str(tmp_net)]
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0 or not tmp_net.exists():
             detail = (proc.stderr or proc.stdout).strip().splitlines()
-            raise RuntimeError(f"netconvert failed for {name}: {detail[0] if detail else proc.returncode}")
+            raise RuntimeError(
+                f"netconvert failed for {name}: {detail[0] if detail else proc.returncode}"
+            )
         os.replace(tmp_net, target)
     return target
 
@@ -133,4 +169,3 @@ def resolve_network(scenario: Scenario) -> Path:
     if not path.name.endswith((".net.xml", ".net.xml.gz")):
         raise ScenarioError(f"network: {path} is not a SUMO network (expected a .net.xml file)")
     return path.resolve()
-

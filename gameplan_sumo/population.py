@@ -95,7 +95,7 @@ def draw_drivers(
         is_aggr = rng.random(n) < aggressive_share
     u = rng.random(n)
     drivers = []
-    for aggr, ui in zip(is_aggr, u):
+    for aggr, ui in zip(is_aggr, u, strict=True):
         cls = AGGRESSIVE if aggr else CONSERVATIVE
         lo, hi = cls.valuation_range
         v = round(lo + ui * (hi - lo), 6)

@@ -12,8 +12,8 @@ import contextlib
 import json
 import os
 import subprocess
-import tempfile
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -58,8 +58,20 @@ CONSOLE_LOG = "sumo.console.log"
 VEHICLES = "vehicles.parquet"
 SUMMARY = "summary.json"
 ERROR = "error.json"
-RUN_FILES = (ROUTES, ADDITIONAL, CONFIG, TRIPINFO, COLLISIONS, STATISTICS, EDGEDATA, SUMO_LOG,
-             CONSOLE_LOG, VEHICLES, SUMMARY, ERROR)
+RUN_FILES = (
+    ROUTES,
+    ADDITIONAL,
+    CONFIG,
+    TRIPINFO,
+    COLLISIONS,
+    STATISTICS,
+    EDGEDATA,
+    SUMO_LOG,
+    CONSOLE_LOG,
+    VEHICLES,
+    SUMMARY,
+    ERROR,
+)
 
 
 @dataclass(frozen=True)
@@ -142,7 +154,9 @@ def _write_inputs(prep: PreparedRun, folder: Path) -> Path:
 
 def _write_json_atomic(path: Path, data: Any) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=_json_default) + "\n", encoding="utf-8")
+    tmp.write_text(
+        json.dumps(data, indent=2, sort_keys=True, default=_json_default) + "\n", encoding="utf-8"
+    )
     os.replace(tmp, path)
 
 
@@ -192,8 +206,10 @@ def run(
         wall_s = time.perf_counter() - started
         summary = _summarise(prep, out_dir, backend, detector, sim_end_s, wall_s)
     except BaseException as exc:
-        _write_json_atomic(out_dir / ERROR, {"error": f"{type(exc).__name__}: {exc}",
-                                              "sumo_log": _log_tail(out_dir / SUMO_LOG)})
+        _write_json_atomic(
+            out_dir / ERROR,
+            {"error": f"{type(exc).__name__}: {exc}", "sumo_log": _log_tail(out_dir / SUMO_LOG)},
+        )
         raise
     _write_json_atomic(out_dir / SUMMARY, summary)
     return summary
@@ -222,8 +238,9 @@ def _log_tail(path: Path, lines: int = 20) -> list[str]:
         return []
 
 
-def _simulate(prep: PreparedRun, sim: Any,
-              progress: ProgressCallback | None) -> tuple[DeadlockDetector, float]:
+def _simulate(
+    prep: PreparedRun, sim: Any, progress: ProgressCallback | None
+) -> tuple[DeadlockDetector, float]:
     """The step loop: observe, detect deadlocks, let the controller act. Returns the
     detector and the simulated time at which the run ended [s]."""
     s = prep.scenario
@@ -232,8 +249,12 @@ def _simulate(prep: PreparedRun, sim: Any,
         for edge in prep.network.normal_edges:
             api.edge.setMaxSpeed(edge, s.speed_limit_m_s)
     controller: Controller | None = strategy_factory(s.strategy)(prep.network.junctions, s)
-    detector = DeadlockDetector(prep.network.junctions, s.deadlock_standstill_s,
-                                s.deadlock.speed_threshold_m_s, s.deadlock.zone_length_m)
+    detector = DeadlockDetector(
+        prep.network.junctions,
+        s.deadlock_standstill_s,
+        s.deadlock.speed_threshold_m_s,
+        s.deadlock.zone_length_m,
+    )
     last_depart = max((v.depart_s for v in prep.vehicles), default=0.0)
     end_s = prep.end_s
     step = 0
@@ -256,8 +277,14 @@ def _simulate(prep: PreparedRun, sim: Any,
     return detector, t
 
 
-def _summarise(prep: PreparedRun, out_dir: Path, backend: str, detector: DeadlockDetector,
-               sim_end_s: float, wall_s: float) -> dict[str, Any]:
+def _summarise(
+    prep: PreparedRun,
+    out_dir: Path,
+    backend: str,
+    detector: DeadlockDetector,
+    sim_end_s: float,
+    wall_s: float,
+) -> dict[str, Any]:
     s = prep.scenario
     trips = read_tripinfo(out_dir / TRIPINFO)
     pairs = unique_pairs(read_collisions(out_dir / COLLISIONS))
@@ -308,13 +335,20 @@ def _summarise(prep: PreparedRun, out_dir: Path, backend: str, detector: Deadloc
         "deadlocks": len(detector.events),
         "deadlocks_unresolved": len(detector.unresolved),
         "deadlock_events": [
-            {"junction": e.junction, "start_s": e.start_s, "detected_s": e.detected_s,
-             "end_s": e.end_s, "vehicles": list(e.vehicles)}
+            {
+                "junction": e.junction,
+                "start_s": e.start_s,
+                "detected_s": e.detected_s,
+                "end_s": e.end_s,
+                "vehicles": list(e.vehicles),
+            }
             for e in detector.events
         ],
         "teleports": read_teleports(out_dir / STATISTICS),
         "throughput_veh_h": round(arrived / sim_hours, 4),
-        "throughput_per_junction_veh_h": {j: round(n / sim_hours, 4) for j, n in sorted(crossings.items())},
+        "throughput_per_junction_veh_h": {
+            j: round(n / sim_hours, 4) for j, n in sorted(crossings.items())
+        },
         "crossings_per_junction": dict(sorted(crossings.items())),
         "wall_s": round(wall_s, 3),
     }
@@ -324,9 +358,11 @@ def _summarise(prep: PreparedRun, out_dir: Path, backend: str, detector: Deadloc
     return summary
 
 
-def _episode_metrics(vehicles: pd.DataFrame, pairs: list, detector: DeadlockDetector) -> dict[str, Any]:
+def _episode_metrics(
+    vehicles: pd.DataFrame, pairs: list, detector: DeadlockDetector
+) -> dict[str, Any]:
     """Per-episode rates, as the paper reports them (% of episodes with a collision)."""
-    episode_of = dict(zip(vehicles["vehicle_id"], vehicles["episode"]))
+    episode_of = dict(zip(vehicles["vehicle_id"], vehicles["episode"], strict=True))
     n = int(vehicles["episode"].max()) + 1 if len(vehicles) else 0
     collided = {episode_of[v] for c in pairs for v in c.pair if v in episode_of}
     deadlocked = {episode_of[v] for e in detector.events for v in e.vehicles if v in episode_of}
@@ -337,4 +373,3 @@ def _episode_metrics(vehicles: pd.DataFrame, pairs: list, detector: DeadlockDete
         "episode_collision_rate": round(len(collided) / n, 4) if n else None,
         "episode_deadlock_rate": round(len(deadlocked) / n, 4) if n else None,
     }
-

@@ -33,7 +33,7 @@ class DemandConfig:
 
     mode: Literal["flow", "episode"] = "flow"
     #: Arrival rate per approach [veh/h]; a number for every approach, or ``{edge_id: rate}``.
-    veh_per_hour: Union[float, dict[str, float]] = 300.0
+    veh_per_hour: float | dict[str, float] = 300.0
     #: Vehicles per episode (episode mode), spread round-robin over the approaches.
     episode_vehicles: int = 4
     #: Number of episodes in one run (episode mode), each ``episode_interval_s`` apart [s].
@@ -50,7 +50,7 @@ class DriversConfig:
     #: Probability that a vehicle's driver is aggressive, in [0, 1].
     aggressive_share: float = 0.0
     #: Exact number of aggressive drivers among all vehicles of a run (overrides the share).
-    aggressive_count: Union[int, None] = None
+    aggressive_count: int | None = None
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ class DeadlockConfig:
     """Deadlock detector: >= 2 active vehicles standing >= ``standstill_s`` while nothing crosses."""
 
     #: Standstill time [s]; ``null`` means 10 s in episode mode and 30 s in flow mode.
-    standstill_s: Union[float, None] = None
+    standstill_s: float | None = None
     #: Below this speed a vehicle counts as standing [m/s].
     speed_threshold_m_s: float = 0.1
     #: Length of the control zone before the stop line in which lead vehicles are active [m].
@@ -69,7 +69,7 @@ class DeadlockConfig:
 class SumoConfig:
     """Extra SUMO options, appended to the ones every study run needs (e.g. ``{"device.ssm.probability": 1}``)."""
 
-    options: dict[str, Union[str, float, int, bool]] = field(default_factory=dict)
+    options: dict[str, str | float | int | bool] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,7 @@ class Scenario:
     network: str
     schema_version: int = SCHEMA_VERSION
     #: Junction ids to observe and control, or ``auto`` (every node with >= 2 incoming edges).
-    junctions: Union[Literal["auto"], list[str]] = "auto"
+    junctions: Literal["auto"] | list[str] = "auto"
     strategy: str = "sumo"
     seed: int = 1
     #: Demand period [s]; the run stops once all vehicles are done or after ``drain_s`` more.
@@ -89,13 +89,13 @@ class Scenario:
     drain_s: float = 600.0
     step_length_s: float = 0.5
     #: Speed limit on every normal edge: m/s, or a string with a unit (``45mph``); null keeps the network's.
-    speed_limit: Union[float, str, None] = None
+    speed_limit: float | str | None = None
     demand: DemandConfig = field(default_factory=DemandConfig)
     drivers: DriversConfig = field(default_factory=DriversConfig)
     deadlock: DeadlockConfig = field(default_factory=DeadlockConfig)
     sumo: SumoConfig = field(default_factory=SumoConfig)
     #: Folder the scenario was read from; relative network paths resolve against it.
-    base_dir: Union[str, None] = None
+    base_dir: str | None = None
 
     @property
     def speed_limit_m_s(self) -> float | None:
@@ -176,7 +176,9 @@ def _apply_override(raw: dict, item: str) -> None:
         if child is None:
             child = node[part] = {}
         if not isinstance(child, dict):
-            raise ScenarioError(f"{key}: cannot set a field inside {part!r}, which is not a section")
+            raise ScenarioError(
+                f"{key}: cannot set a field inside {part!r}, which is not a section"
+            )
         node = child
     node[parts[-1]] = value
 
@@ -199,7 +201,9 @@ def _key_lines(text: str) -> dict[str, int]:
 def _build(cls: type, data: Any, prefix: str) -> Any:
     """Build dataclass ``cls`` from a mapping, checking unknown keys and types."""
     if not isinstance(data, dict):
-        raise ScenarioError(f"{prefix.rstrip('.') or 'scenario'}: expected a section (mapping), got {data!r}")
+        raise ScenarioError(
+            f"{prefix.rstrip('.') or 'scenario'}: expected a section (mapping), got {data!r}"
+        )
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(map(str, data)) - set(fields))
@@ -273,12 +277,20 @@ def _check_values(s: Scenario) -> None:
         if not ok:
             raise ScenarioError(f"{key}: {msg}")
 
-    need(s.schema_version == SCHEMA_VERSION, "schema_version",
-         f"this version of gameplan-sumo reads schema {SCHEMA_VERSION}, got {s.schema_version}")
-    need(s.strategy in available_strategies(), "strategy",
-         f"unknown strategy {s.strategy!r} (available: {', '.join(available_strategies())})")
+    need(
+        s.schema_version == SCHEMA_VERSION,
+        "schema_version",
+        f"this version of gameplan-sumo reads schema {SCHEMA_VERSION}, got {s.schema_version}",
+    )
+    need(
+        s.strategy in available_strategies(),
+        "strategy",
+        f"unknown strategy {s.strategy!r} (available: {', '.join(available_strategies())})",
+    )
     need(bool(s.network.strip()), "network", "must name a bundled network or a .net.xml file")
-    need(s.junctions == "auto" or len(s.junctions) > 0, "junctions", "give at least one id, or auto")
+    need(
+        s.junctions == "auto" or len(s.junctions) > 0, "junctions", "give at least one id, or auto"
+    )
     need(s.seed >= 0, "seed", f"must be >= 0, got {s.seed}")
     need(s.duration_s > 0, "duration_s", f"must be > 0, got {s.duration_s}")
     need(s.drain_s >= 0, "drain_s", f"must be >= 0, got {s.drain_s}")
@@ -293,7 +305,11 @@ def _check_values(s: Scenario) -> None:
     for edge, rate in rates.items():
         key = f"demand.veh_per_hour.{edge}" if edge else "demand.veh_per_hour"
         need(rate >= 0, key, f"flows must be >= 0 veh/h, got {rate}")
-    need(d.episode_vehicles >= 1, "demand.episode_vehicles", f"must be >= 1, got {d.episode_vehicles}")
+    need(
+        d.episode_vehicles >= 1,
+        "demand.episode_vehicles",
+        f"must be >= 1, got {d.episode_vehicles}",
+    )
     need(d.episode_count >= 1, "demand.episode_count", f"must be >= 1, got {d.episode_count}")
     need(d.episode_interval_s > 0, "demand.episode_interval_s", "must be > 0")
     need(d.episode_jitter_s >= 0, "demand.episode_jitter_s", "must be >= 0")
@@ -302,8 +318,11 @@ def _check_values(s: Scenario) -> None:
     count = s.drivers.aggressive_count
     need(count is None or count >= 0, "drivers.aggressive_count", f"must be >= 0, got {count}")
     if count is not None and d.mode == "episode":
-        need(count <= d.episode_vehicles * d.episode_count, "drivers.aggressive_count",
-             f"{count} aggressive drivers but only {d.episode_vehicles * d.episode_count} vehicles")
+        need(
+            count <= d.episode_vehicles * d.episode_count,
+            "drivers.aggressive_count",
+            f"{count} aggressive drivers but only {d.episode_vehicles * d.episode_count} vehicles",
+        )
     dl = s.deadlock
     need(dl.standstill_s is None or dl.standstill_s > 0, "deadlock.standstill_s", "must be > 0")
     need(dl.speed_threshold_m_s >= 0, "deadlock.speed_threshold_m_s", "must be >= 0")

@@ -8,18 +8,31 @@ from gameplan_sumo.deadlock import DeadlockDetector
 from gameplan_sumo.junctions import ActiveAgentIndex, JunctionModel, internal_lane_junction
 from gameplan_sumo.observation import Snapshot
 
-J = JunctionModel("C", "right_before_left", ("N2C_0", "S2C_0", "W2C_0"), (190.0, 190.0, 190.0),
-                  ("C2N", "C2S", "C2E"))
+J = JunctionModel(
+    "C",
+    "right_before_left",
+    ("N2C_0", "S2C_0", "W2C_0"),
+    (190.0, 190.0, 190.0),
+    ("C2N", "C2S", "C2E"),
+)
 
 
 def snap(t, vehicles):
     """vehicles: (id, lane, lane_pos, speed)"""
     if not vehicles:
         return Snapshot.empty(t)
-    ids, lanes, pos, speed = zip(*vehicles)
+    ids, lanes, pos, speed = zip(*vehicles, strict=True)
     n = len(ids)
-    return Snapshot(t, ids, np.zeros(n), np.zeros(n), np.array(speed, float), np.zeros(n), lanes,
-                    np.array(pos, float))
+    return Snapshot(
+        t,
+        ids,
+        np.zeros(n),
+        np.zeros(n),
+        np.array(speed, float),
+        np.zeros(n),
+        lanes,
+        np.array(pos, float),
+    )
 
 
 def test_internal_lane_names():
@@ -30,9 +43,16 @@ def test_internal_lane_names():
 
 def test_leads_are_nearest_the_stop_line_and_inside_the_zone():
     index = ActiveAgentIndex([J], zone_length_m=50.0)
-    s = snap(0, [("a", "N2C_0", 185, 0), ("b", "N2C_0", 178, 0),  # b queues behind a
-                 ("c", "S2C_0", 100, 10),  # outside the zone (90 m from the line)
-                 ("d", "W2C_0", 150, 5), ("e", "C2E_0", 10, 5)])
+    s = snap(
+        0,
+        [
+            ("a", "N2C_0", 185, 0),
+            ("b", "N2C_0", 178, 0),  # b queues behind a
+            ("c", "S2C_0", 100, 10),  # outside the zone (90 m from the line)
+            ("d", "W2C_0", 150, 5),
+            ("e", "C2E_0", 10, 5),
+        ],
+    )
     leads = index.leads(s)
     assert [s.ids[i] for i in leads["C"]] == ["a", "d"]
 
@@ -47,8 +67,10 @@ STANDING = [("a", "N2C_0", 189, 0.0), ("b", "S2C_0", 189, 0.0)]
 
 
 def test_two_standing_leads_for_the_standstill_time_is_one_deadlock():
-    d = run(DeadlockDetector({"C": J}, standstill_s=10.0),
-            [(t, STANDING) for t in np.arange(0, 30, 0.5)])
+    d = run(
+        DeadlockDetector({"C": J}, standstill_s=10.0),
+        [(t, STANDING) for t in np.arange(0, 30, 0.5)],
+    )
     assert len(d.events) == 1
     event = d.events[0]
     assert (event.start_s, event.detected_s) == (0.0, 10.0)
@@ -57,19 +79,27 @@ def test_two_standing_leads_for_the_standstill_time_is_one_deadlock():
 
 
 def test_shorter_standstill_is_not_a_deadlock():
-    d = run(DeadlockDetector({"C": J}, standstill_s=10.0), [(t, STANDING) for t in np.arange(0, 9.5, 0.5)])
+    d = run(
+        DeadlockDetector({"C": J}, standstill_s=10.0),
+        [(t, STANDING) for t in np.arange(0, 9.5, 0.5)],
+    )
     assert d.events == []
 
 
 def test_a_vehicle_moving_on_the_junction_means_progress():
     crossing = [*STANDING, ("x", ":C_4_0", 3, 4.0)]
-    d = run(DeadlockDetector({"C": J}, standstill_s=10.0), [(t, crossing) for t in np.arange(0, 30, 0.5)])
+    d = run(
+        DeadlockDetector({"C": J}, standstill_s=10.0),
+        [(t, crossing) for t in np.arange(0, 30, 0.5)],
+    )
     assert d.events == []
 
 
 def test_one_standing_lead_is_a_queue_not_a_deadlock():
-    d = run(DeadlockDetector({"C": J}, standstill_s=10.0),
-            [(t, STANDING[:1]) for t in np.arange(0, 30, 0.5)])
+    d = run(
+        DeadlockDetector({"C": J}, standstill_s=10.0),
+        [(t, STANDING[:1]) for t in np.arange(0, 30, 0.5)],
+    )
     assert d.events == []
 
 

@@ -34,10 +34,15 @@ def test_bundled_network_builds_with_internal_links(name):
 
 
 def test_node_types_of_the_variants():
-    types = {name: load_network_model(build_network(name)).junctions["C"].node_type
-             for name in ("intersection", "intersection_allway_stop", "intersection_priority")}
-    assert types == {"intersection": "right_before_left", "intersection_allway_stop": "allway_stop",
-                     "intersection_priority": "priority"}
+    types = {
+        name: load_network_model(build_network(name)).junctions["C"].node_type
+        for name in ("intersection", "intersection_allway_stop", "intersection_priority")
+    }
+    assert types == {
+        "intersection": "right_before_left",
+        "intersection_allway_stop": "allway_stop",
+        "intersection_priority": "priority",
+    }
     assert load_network_model(build_network("merge")).junctions["Z"].node_type == "zipper"
 
 

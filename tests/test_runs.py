@@ -18,9 +18,20 @@ from .conftest import SCENARIOS
 
 pytestmark = pytest.mark.sumo
 
-REQUIRED_KEYS = {"strategy", "seed", "sumo_version", "vehicles_departed", "vehicles_arrived",
-                 "collisions", "collisions_per_1000_veh", "deadlocks", "teleports",
-                 "mean_time_loss_s", "throughput_veh_h", "wall_s"}
+REQUIRED_KEYS = {
+    "strategy",
+    "seed",
+    "sumo_version",
+    "vehicles_departed",
+    "vehicles_arrived",
+    "collisions",
+    "collisions_per_1000_veh",
+    "deadlocks",
+    "teleports",
+    "mean_time_loss_s",
+    "throughput_veh_h",
+    "wall_s",
+}
 
 
 def without_wall(summary):
@@ -30,18 +41,31 @@ def without_wall(summary):
 @pytest.mark.parametrize("name", ["intersection", "roundabout", "merge"])
 def test_short_run_per_network(simulate, name):
     summary, out = simulate(name, "duration_s=300", "drain_s=300")
-    assert REQUIRED_KEYS <= summary.keys()
+    assert summary.keys() >= REQUIRED_KEYS
     assert summary["vehicles_departed"] > 20
     assert summary["vehicles_arrived"] == summary["vehicles_departed"]
     assert summary["deadlocks"] == 0 and summary["teleports"] == 0
     assert summary["sumo_version"].startswith("1.28")
     assert sum(summary["crossings_per_junction"].values()) >= summary["vehicles_arrived"]
-    for f in ("tripinfo.xml", "collisions.xml", "statistics.xml", "run.sumocfg", "vehicles.parquet"):
+    for f in (
+        "tripinfo.xml",
+        "collisions.xml",
+        "statistics.xml",
+        "run.sumocfg",
+        "vehicles.parquet",
+    ):
         assert (out / f).exists(), f
     assert json.loads((out / SUMMARY).read_text()) == summary
     table = pd.read_parquet(out / "vehicles.parquet")
-    assert {"vehicle_id", "driver_class", "valuation", "aggressive", "time_loss_s", "arrived",
-            "collisions"} <= set(table.columns)
+    assert {
+        "vehicle_id",
+        "driver_class",
+        "valuation",
+        "aggressive",
+        "time_loss_s",
+        "arrived",
+        "collisions",
+    } <= set(table.columns)
     assert len(table) == summary["vehicles_planned"]
 
 
@@ -77,8 +101,9 @@ def test_traci_gives_the_same_metrics_as_libsumo(simulate, tmp_path):
     b, out_b = simulate("intersection", "duration_s=1200", backend="traci")
     assert b["backend"] == "traci"
     assert without_wall(a) == without_wall(b)
-    pd.testing.assert_frame_equal(pd.read_parquet(out_a / "vehicles.parquet"),
-                                  pd.read_parquet(out_b / "vehicles.parquet"))
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(out_a / "vehicles.parquet"), pd.read_parquet(out_b / "vehicles.parquet")
+    )
 
 
 def _free_port() -> int:
@@ -93,12 +118,18 @@ def test_attach_to_a_running_sumo(simulate, tmp_path):
     procs = []
 
     def start_sumo(config):
-        procs.append(subprocess.Popen([binary("sumo"), "-c", str(config), "--remote-port", str(port)],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        procs.append(
+            subprocess.Popen(
+                [binary("sumo"), "-c", str(config), "--remote-port", str(port)],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        )
 
     try:
-        attached, _ = simulate("merge", "duration_s=300", backend="traci", attach_port=port,
-                               on_ready=start_sumo)
+        attached, _ = simulate(
+            "merge", "duration_s=300", backend="traci", attach_port=port, on_ready=start_sumo
+        )
     finally:
         for p in procs:
             p.wait(timeout=30)
@@ -108,19 +139,28 @@ def test_attach_to_a_running_sumo(simulate, tmp_path):
 
 def test_speed_limit_with_units_slows_traffic(simulate):
     fast, _ = simulate("intersection", "duration_s=300", "drivers.aggressive_share=0")
-    slow, _ = simulate("intersection", "duration_s=300", "drivers.aggressive_share=0", "speed_limit=10mph")
+    slow, _ = simulate(
+        "intersection", "duration_s=300", "drivers.aggressive_share=0", "speed_limit=10mph"
+    )
     assert slow["speed_limit_m_s"] == pytest.approx(4.4704)
     # ~400 m at <= 4.5 m/s x speedFactor 0.95 takes > 90 s
     assert slow["mean_time_to_goal_s"] > 90 > fast["mean_time_to_goal_s"]
 
 
 def test_episode_mode_sends_n_vehicles_at_once(simulate):
-    summary, out = simulate("intersection", "demand.mode=episode", "demand.episode_vehicles=8",
-                            "demand.episode_count=3", "drivers.aggressive_count=2")
+    summary, out = simulate(
+        "intersection",
+        "demand.mode=episode",
+        "demand.episode_vehicles=8",
+        "demand.episode_count=3",
+        "drivers.aggressive_count=2",
+    )
     table = pd.read_parquet(out / "vehicles.parquet")
     assert len(table) == 24 and summary["vehicles_aggressive"] == 2
     assert table.groupby("episode").size().tolist() == [8, 8, 8]
-    assert table.groupby("episode")["planned_depart_s"].agg(lambda s: s.max() - s.min()).max() <= 1.0
+    assert (
+        table.groupby("episode")["planned_depart_s"].agg(lambda s: s.max() - s.min()).max() <= 1.0
+    )
     assert summary["episodes"] == 3
     assert 0 <= summary["episode_collision_rate"] <= 1
     assert summary["vehicles_arrived"] == 24
@@ -145,8 +185,14 @@ def test_deadlock_detector_catches_a_deliberate_blocker(simulate, tmp_path, hold
     """Two cars parked at the very start of the exit C2E: everyone bound there stands still."""
     routes = tmp_path / "blocker.rou.xml"
     routes.write_text(BLOCKER_ROUTES.format(hold=hold_s))
-    summary, _ = simulate("intersection", "demand.veh_per_hour=0", "duration_s=150", "drain_s=50",
-                          "deadlock.standstill_s=10", f"sumo.options.route-files=routes.rou.xml,{routes}")
+    summary, _ = simulate(
+        "intersection",
+        "demand.veh_per_hour=0",
+        "duration_s=150",
+        "drain_s=50",
+        "deadlock.standstill_s=10",
+        f"sumo.options.route-files=routes.rou.xml,{routes}",
+    )
     assert summary["deadlocks"] == 1
     assert summary["deadlocks_unresolved"] == unresolved
     event = summary["deadlock_events"][0]
@@ -158,8 +204,14 @@ def test_deadlock_detector_catches_a_deliberate_blocker(simulate, tmp_path, hold
 def test_no_deadlock_without_the_blocker(simulate, tmp_path):
     routes = tmp_path / "free.rou.xml"
     routes.write_text(BLOCKER_ROUTES.format(hold=0))
-    summary, _ = simulate("intersection", "demand.veh_per_hour=0", "duration_s=150", "drain_s=50",
-                          "deadlock.standstill_s=10", f"sumo.options.route-files=routes.rou.xml,{routes}")
+    summary, _ = simulate(
+        "intersection",
+        "demand.veh_per_hour=0",
+        "duration_s=150",
+        "drain_s=50",
+        "deadlock.standstill_s=10",
+        f"sumo.options.route-files=routes.rou.xml,{routes}",
+    )
     assert summary["deadlocks"] == 0 and summary["vehicles_arrived"] == 5
 
 

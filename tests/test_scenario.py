@@ -30,8 +30,16 @@ def test_defaults_fill_in():
 
 
 def test_overrides_reach_nested_fields_and_parse_yaml_values():
-    s = scenario_from_text(MINIMAL, ["drivers.aggressive_share=0.5", "demand.mode=episode",
-                                     "junctions=[C]", "speed_limit=45mph", "sumo.options.threads=1"])
+    s = scenario_from_text(
+        MINIMAL,
+        [
+            "drivers.aggressive_share=0.5",
+            "demand.mode=episode",
+            "junctions=[C]",
+            "speed_limit=45mph",
+            "sumo.options.threads=1",
+        ],
+    )
     assert s.drivers.aggressive_share == 0.5
     assert s.demand.mode == "episode"
     assert s.deadlock_standstill_s == 10.0
@@ -49,7 +57,12 @@ def test_per_approach_flows_as_mapping():
     ("text", "overrides", "key", "words"),
     [
         (MINIMAL + "colour: red\n", [], "colour", "unknown key"),
-        (MINIMAL + "drivers:\n  agressive_share: 0.3\n", [], "drivers.agressive_share", "unknown key"),
+        (
+            MINIMAL + "drivers:\n  agressive_share: 0.3\n",
+            [],
+            "drivers.agressive_share",
+            "unknown key",
+        ),
         (MINIMAL, ["demand.veh_per_hr=3"], "demand.veh_per_hr", "unknown key"),
         (MINIMAL + "seed: one\n", [], "seed", "expected an integer"),
         (MINIMAL + "duration_s: [1]\n", [], "duration_s", "expected a number"),
@@ -59,8 +72,13 @@ def test_per_approach_flows_as_mapping():
         (MINIMAL + "drivers:\n  aggressive_share: 1.5\n", [], "drivers.aggressive_share", "[0, 1]"),
         (MINIMAL, ["drivers.aggressive_share=-0.1"], "drivers.aggressive_share", "[0, 1]"),
         (MINIMAL + "drivers:\n  aggressive_count: -1\n", [], "drivers.aggressive_count", ">= 0"),
-        (MINIMAL + "demand: {mode: episode, episode_vehicles: 4}\ndrivers: {aggressive_count: 5}\n",
-         [], "drivers.aggressive_count", "only 4 vehicles"),
+        (
+            MINIMAL
+            + "demand: {mode: episode, episode_vehicles: 4}\ndrivers: {aggressive_count: 5}\n",
+            [],
+            "drivers.aggressive_count",
+            "only 4 vehicles",
+        ),
         (MINIMAL + "speed_limit: 45 furlongs\n", [], "speed_limit", "unknown speed unit"),
         (MINIMAL + "speed_limit: -3\n", [], "speed_limit", "> 0"),
         (MINIMAL + "step_length_s: 2\n", [], "step_length_s", "(0, 1]"),
@@ -83,7 +101,9 @@ def test_bad_input_names_the_key(text, overrides, key, words):
 
 def test_error_points_at_the_line(scenario_file):
     path = scenario_file(MINIMAL + "drivers:\n  aggressive_share: 2\n")
-    with pytest.raises(ScenarioError, match=r"scn\.yaml: drivers\.aggressive_share: .* \(line 4\)$"):
+    with pytest.raises(
+        ScenarioError, match=r"scn\.yaml: drivers\.aggressive_share: .* \(line 4\)$"
+    ):
         load_scenario(path)
 
 
@@ -101,7 +121,9 @@ def test_bad_override_syntax():
         scenario_from_text(MINIMAL, ["network.x=1"])
 
 
-@pytest.mark.parametrize(("text", "m_s"), [(13.9, 13.9), ("45mph", 20.1168), ("50 km/h", 13.8889),
-                                           ("10", 10.0), ("12.5m/s", 12.5)])
+@pytest.mark.parametrize(
+    ("text", "m_s"),
+    [(13.9, 13.9), ("45mph", 20.1168), ("50 km/h", 13.8889), ("10", 10.0), ("12.5m/s", 12.5)],
+)
 def test_parse_speed(text, m_s):
     assert parse_speed(text) == pytest.approx(m_s, rel=1e-4)
