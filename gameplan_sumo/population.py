@@ -43,6 +43,8 @@ CONSERVATIVE = DriverClass(
         "sigma": (0.5, 0.5),
         "impatience": (0.0, 0.0),
         "lcAssertive": (1.0, 1.0),
+        "lcSpeedGain": (0.5, 1.0),  # eagerness to change lanes for speed
+        "lcKeepRight": (1.0, 1.0),
     },
     color="0,90,255",
 )
@@ -58,6 +60,9 @@ AGGRESSIVE = DriverClass(
         "sigma": (0.6, 0.6),
         "impatience": (1.0, 1.0),
         "lcAssertive": (4.0, 6.0),
+        "lcSpeedGain": (4.0, 8.0),
+        "lcKeepRight": (0.2, 0.0),
+        "lcCooperative": (0.5, 0.2),
         "jmIgnoreFoeProb": (0.4, 0.6),
         "jmIgnoreFoeSpeed": (10.0, 10.0),  # [m/s]
         "jmIgnoreJunctionFoeProb": (0.2, 0.4),
