@@ -192,6 +192,68 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     )
 
 
+@main.command("profile-eval")
+@click.argument("scenarios", nargs=-1, required=True)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("results/profile-eval"),
+    show_default=True,
+)
+@click.option(
+    "--seeds",
+    type=click.IntRange(min=1),
+    default=10,
+    show_default=True,
+    help="Evaluate seeds 1..N (calibration used 101-105).",
+)
+@click.option("--workers", type=click.IntRange(min=1), help="Processes [default: cores].")
+@set_option
+def profile_eval(
+    scenarios: tuple[str, ...],
+    out_dir: Path,
+    seeds: int,
+    workers: int | None,
+    overrides: tuple[str, ...],
+) -> None:
+    """How well do behaviour profiles recover hidden driving styles in SCENARIOS?
+
+    Writes OUT/profile_eval.json (ROC AUC and Spearman per scenario and profile, 95 % CI
+    across seeds), OUT/scores.parquet and OUT/zeta_by_class.png.
+    """
+    from tqdm import tqdm
+
+    from .profile_eval import evaluate
+
+    paths = [_scenario_path(s) for s in scenarios]
+    for path in paths:
+        _load(str(path), overrides)
+    bar = tqdm(total=len(paths) * seeds, unit="run", disable=None, leave=False)
+    try:
+        doc = evaluate(
+            paths,
+            list(range(1, seeds + 1)),
+            out_dir,
+            overrides,
+            workers=workers,
+            progress=lambda done, total: bar.update(done - bar.n),
+            command=" ".join(["gameplan-sumo", "profile-eval", *sys.argv[2:]]),
+        )
+    except (ScenarioError, SumoStartError) as exc:
+        bar.close()
+        _fail(str(exc))
+    bar.close()
+    for name, result in doc["results"].items():
+        for profile, r in result["profiles"].items():
+            auc, rho = r["roc_auc"], r["spearman_valuation"]
+            click.echo(
+                f"{name:<14} {profile:<14} AUC {auc['mean']} ± {auc['ci95']}   "
+                f"rho {rho['mean']} ± {rho['ci95']}   n={r['vehicles']}"
+            )
+    click.echo(str(out_dir / "profile_eval.json"))
+
+
 @main.group()
 def networks() -> None:
     """Bundled networks (plain-XML sources built with netconvert)."""

@@ -42,6 +42,8 @@ class NetworkModel:
     #: Shortest route (edge ids) for every reachable (source, sink) pair.
     routes: dict[tuple[str, str], tuple[str, ...]]
     normal_edges: tuple[str, ...]
+    #: Speed limit of every normal lane [m/s] (map data, not vehicle ground truth).
+    lane_speed_m_s: dict[str, float]
 
 
 def read_sumo_net(path: Path):
@@ -100,6 +102,7 @@ def load_network_model(path: Path, junction_ids: list[str] | str = "auto") -> Ne
         sink_edges=sinks,
         routes=routes,
         normal_edges=tuple(e.getID() for e in edges),
+        lane_speed_m_s={ln.getID(): float(ln.getSpeed()) for e in edges for ln in e.getLanes()},
     )
 
 

@@ -15,10 +15,10 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import pandas as pd
@@ -40,6 +40,7 @@ from .metrics import (
     unique_pairs,
 )
 from .networks import resolve_network
+from .observation import Snapshot
 from .scenario import Scenario
 from .strategies import strategy_factory
 from .sumo_tools import binary, sumo_version
@@ -173,6 +174,12 @@ def _json_default(value: Any) -> Any:
 ProgressCallback = Callable[[float, float], None]
 
 
+class Observer(Protocol):
+    """Something that watches every step's snapshot (e.g. a profile evaluation)."""
+
+    def observe(self, snapshot: Snapshot) -> None: ...
+
+
 def run(
     prep: PreparedRun,
     out_dir: Path,
@@ -181,11 +188,13 @@ def run(
     gui: bool = False,
     progress: ProgressCallback | None = None,
     on_ready: Callable[[Path], None] | None = None,
+    observers: Sequence[Observer] = (),
 ) -> dict[str, Any]:
     """Simulate ``prep`` and write its results into ``out_dir``; return the summary.
 
     ``progress(sim_time_s, end_s)`` is called now and then; ``on_ready(config_path)`` once
-    the inputs are written (with ``attach_port``: the moment to start sumo-gui on them).
+    the inputs are written (with ``attach_port``: the moment to start sumo-gui on them);
+    each of ``observers`` sees every step's snapshot.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -200,7 +209,7 @@ def run(
         try:
             with _console_to(out_dir / CONSOLE_LOG):
                 sim.start(["--configuration-file", str(config.resolve())], gui=gui)
-                detector, sim_end_s = _simulate(prep, sim, progress)
+                detector, sim_end_s = _simulate(prep, sim, progress, observers)
         finally:
             sim.close()  # also flushes SUMO's output files
         wall_s = time.perf_counter() - started
@@ -239,7 +248,7 @@ def _log_tail(path: Path, lines: int = 20) -> list[str]:
 
 
 def _simulate(
-    prep: PreparedRun, sim: Any, progress: ProgressCallback | None
+    prep: PreparedRun, sim: Any, progress: ProgressCallback | None, observers: Sequence[Observer]
 ) -> tuple[DeadlockDetector, float]:
     """The step loop: observe, detect deadlocks, let the controller act. Returns the
     detector and the simulated time at which the run ended [s]."""
@@ -263,6 +272,8 @@ def _simulate(
         step += 1
         snap = sim.snapshot()
         detector.update(snap)
+        for observer in observers:
+            observer.observe(snap)
         if controller is not None:
             apply_commands(api, controller.decide(snap))
         t = snap.time_s

@@ -66,6 +66,33 @@ class DeadlockConfig:
 
 
 @dataclass(frozen=True)
+class BehaviorConfig:
+    """Behaviour profiles (bids): CMetric from observed trajectories, or a naive yardstick.
+
+    See ``docs/algorithms.md`` section 1 and ``gameplan_sumo/behavior/cmetric.py``.
+    """
+
+    #: Registered profile name: ``cmetric`` or ``speed-ratio``.
+    profile: str = "cmetric"
+    #: Rolling observation window [s] (the paper's 5 s observation period).
+    window_s: float = 5.0
+    #: Traffic-graph radius mu: vehicles closer than this are neighbours [m].
+    radius_m: float = 10.0
+    #: Savitzky-Golay smoothing of the centrality curves [s] (0 = none).
+    smoothing_s: float = 2.0
+    #: Changes of closeness below this rate are noise for the weaving count [1/s].
+    closeness_noise_per_s: float = 0.02
+    #: Overspeeding counts how far speed / limit exceeds this ratio (calibrated, see cmetric.py).
+    overspeed_threshold: float = 0.9
+    #: Weight of an indicator in zeta, overriding the documented defaults
+    #: (``gameplan_sumo.behavior.cmetric.DEFAULT_WEIGHTS``).
+    weights: dict[str, float] = field(default_factory=dict)
+    #: Scale of an indicator (its value that counts as 1), overriding the calibrated
+    #: defaults (``DEFAULT_SCALES``, from ``tools/calibrate_cmetric.py``).
+    scales: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class SumoConfig:
     """Extra SUMO options, appended to the ones every study run needs (e.g. ``{"device.ssm.probability": 1}``)."""
 
@@ -93,6 +120,7 @@ class Scenario:
     demand: DemandConfig = field(default_factory=DemandConfig)
     drivers: DriversConfig = field(default_factory=DriversConfig)
     deadlock: DeadlockConfig = field(default_factory=DeadlockConfig)
+    behavior: BehaviorConfig = field(default_factory=BehaviorConfig)
     sumo: SumoConfig = field(default_factory=SumoConfig)
     #: Folder the scenario was read from; relative network paths resolve against it.
     base_dir: str | None = None
@@ -327,5 +355,28 @@ def _check_values(s: Scenario) -> None:
     need(dl.standstill_s is None or dl.standstill_s > 0, "deadlock.standstill_s", "must be > 0")
     need(dl.speed_threshold_m_s >= 0, "deadlock.speed_threshold_m_s", "must be >= 0")
     need(dl.zone_length_m > 0, "deadlock.zone_length_m", "must be > 0")
+    b = s.behavior
+    from .behavior import INDICATORS, available_profiles
+
+    need(
+        b.profile in available_profiles(),
+        "behavior.profile",
+        f"unknown profile {b.profile!r} (available: {', '.join(available_profiles())})",
+    )
+    need(b.window_s > 0, "behavior.window_s", f"must be > 0, got {b.window_s}")
+    need(b.window_s >= 2 * s.step_length_s, "behavior.window_s", "must cover at least two steps")
+    need(b.radius_m > 0, "behavior.radius_m", f"must be > 0, got {b.radius_m}")
+    need(b.smoothing_s >= 0, "behavior.smoothing_s", f"must be >= 0, got {b.smoothing_s}")
+    need(b.closeness_noise_per_s >= 0, "behavior.closeness_noise_per_s", "must be >= 0")
+    need(b.overspeed_threshold >= 0, "behavior.overspeed_threshold", "must be >= 0")
+    for section in ("weights", "scales"):
+        for name, value in getattr(b, section).items():
+            key = f"behavior.{section}.{name}"
+            need(name in INDICATORS, key, f"unknown indicator (known: {', '.join(INDICATORS)})")
+            need(
+                value > 0 if section == "scales" else value >= 0,
+                key,
+                f"must be {'> 0' if section == 'scales' else '>= 0'}, got {value}",
+            )
     for opt in s.sumo.options:
         need(not opt.startswith("-"), f"sumo.options.{opt}", "write option names without dashes")

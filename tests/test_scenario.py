@@ -88,6 +88,12 @@ def test_per_approach_flows_as_mapping():
         (MINIMAL + "junctions: []\n", [], "junctions", "at least one"),
         (MINIMAL + "sumo:\n  options: {--end: 5}\n", [], "sumo.options.--end", "without dashes"),
         (MINIMAL + "demand: 5\n", [], "demand", "expected a section"),
+        (MINIMAL, ["behavior.profile=astrology"], "behavior.profile", "unknown profile"),
+        (MINIMAL, ["behavior.radius_m=0"], "behavior.radius_m", "> 0"),
+        (MINIMAL, ["behavior.window_s=0.5"], "behavior.window_s", "two steps"),
+        (MINIMAL, ["behavior.weights.honking=1"], "behavior.weights.honking", "unknown indicator"),
+        (MINIMAL, ["behavior.scales.weaving=0"], "behavior.scales.weaving", "> 0"),
+        (MINIMAL, ["behavior.weights.weaving=-1"], "behavior.weights.weaving", ">= 0"),
     ],
 )
 def test_bad_input_names_the_key(text, overrides, key, words):

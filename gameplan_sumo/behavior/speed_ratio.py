@@ -1,0 +1,40 @@
+"""The naive yardstick: observed speed over the lane's speed limit, averaged over the window.
+
+A profile that any CMetric result should be compared with: aggressive drivers in the
+bundled population drive faster, so speed alone already says a lot.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..observation import Snapshot
+from . import ProfileContext, ProfileScores, register_profile
+from .window import RollingWindow
+
+
+@register_profile("speed-ratio")
+class SpeedRatioProfile:
+    """zeta = mean over the window of speed / lane speed limit (samples on normal lanes only)."""
+
+    name = "speed-ratio"
+
+    def __init__(self, config, context: ProfileContext) -> None:
+        self.dt = context.step_length_s
+        self.limits = context.lane_speed_m_s
+        self.window = RollingWindow(
+            max(2, int(round(config.window_s / self.dt))), ("ratio", "on_lane")
+        )
+
+    def update(self, snap: Snapshot) -> ProfileScores:
+        slots, _gone = self.window.align(snap.ids)
+        limit = np.array([self.limits.get(lane, np.nan) for lane in snap.lane], dtype=float)
+        on_lane = ~np.isnan(limit)
+        ratio = np.where(on_lane, snap.speed_m_s / np.where(on_lane, limit, 1.0), 0.0)
+        self.window.push(slots, ratio=ratio, on_lane=on_lane.astype(float))
+        r, valid = self.window.window(slots, "ratio")
+        w, _ = self.window.window(slots, "on_lane")
+        w = w * valid
+        n = w.sum(axis=1)
+        zeta = np.where(n > 0, (r * w).sum(axis=1) / np.maximum(n, 1), 0.0)
+        return ProfileScores(snap.time_s, snap.ids, zeta, self.window.samples(slots) * self.dt)

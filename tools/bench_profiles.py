@@ -1,0 +1,105 @@
+"""Benchmark: CMetric profile update time per step, and the ratio to the networkx reference.
+
+Synthetic city-like layout: a grid of two-way streets (100 m blocks, two lanes each way)
+at a constant density, vehicles driving along them at 5-15 m/s with occasional lane
+changes. For N vehicles the grid grows so that density stays the same. Each step of the
+fast path is timed (median over steps after the window has filled); the reference
+(brute-force neighbours, Python sets, networkx closeness) runs on the same snapshots.
+
+    python tools/bench_profiles.py            # last line: ms_per_step_1000=<float>
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from gameplan_sumo.behavior import ProfileContext
+from gameplan_sumo.behavior.cmetric import CMetricProfile
+from gameplan_sumo.behavior.reference import ReferenceCentralities
+from gameplan_sumo.observation import Snapshot
+from gameplan_sumo.scenario import BehaviorConfig
+
+DT = 0.5  # [s]
+BLOCK_M = 100.0
+LANE_M = 3.2
+VEHICLES_PER_KM_LANE = 16.0  # moderate urban density
+
+
+def city(n: int, steps: int, seed: int = 0) -> list[Snapshot]:
+    """``steps`` snapshots of ``n`` vehicles on a square street grid."""
+    rng = np.random.default_rng(seed)
+    lanes_km = n / VEHICLES_PER_KM_LANE
+    streets = max(2, int(np.ceil(np.sqrt(lanes_km * 1000 / (2 * 4 * BLOCK_M)))))  # per direction
+    length = streets * BLOCK_M
+    horizontal = rng.random(n) < 0.5
+    street = rng.integers(streets, size=n) * BLOCK_M
+    lane = rng.integers(4, size=n)  # 0, 1 one way; 2, 3 the other
+    direction = np.where(lane < 2, 1.0, -1.0)
+    s = rng.uniform(0, length, n)
+    speed = rng.uniform(5, 15, n)
+    ids = tuple(f"veh{i}" for i in range(n))
+    lane_ids = tuple(f"street{int(st)}_{int(ln)}" for st, ln in zip(street, lane, strict=True))
+    out = []
+    for t in range(steps):
+        s = (s + direction * speed * DT) % length
+        change = rng.random(n) < 0.01
+        lane = np.where(change, lane ^ 1, lane)
+        offset = (lane - 1.5) * LANE_M
+        x = np.where(horizontal, s, street + offset)
+        y = np.where(horizontal, street + offset, s)
+        out.append(
+            Snapshot(t * DT, ids, x, y, speed + rng.normal(0, 0.3, n), np.zeros(n), lane_ids, s)
+        )
+    return out
+
+
+def time_fast(snaps: list[Snapshot], warmup: int) -> list[float]:
+    profile = CMetricProfile(BehaviorConfig(), ProfileContext(DT, {}))
+    times = []
+    for k, snap in enumerate(snaps):
+        t0 = time.perf_counter()
+        profile.update(snap)
+        if k >= warmup:
+            times.append(time.perf_counter() - t0)
+    return times
+
+
+def time_reference(snaps: list[Snapshot]) -> list[float]:
+    ref = ReferenceCentralities(BehaviorConfig().radius_m)
+    times = []
+    for snap in snaps:
+        t0 = time.perf_counter()
+        ref.update(snap)
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 5000])
+    ap.add_argument("--steps", type=int, default=60)
+    args = ap.parse_args()
+    warmup = int(BehaviorConfig().window_s / DT)
+    print(
+        f"{'vehicles':>8}  {'fast ms/step (median)':>22}  {'networkx ms/step':>17}  {'speedup':>8}"
+    )
+    results = {}
+    for n in args.sizes:
+        snaps = city(n, args.steps + warmup)
+        fast = statistics.median(time_fast(snaps, warmup)) * 1e3
+        ref_steps = max(2, min(args.steps, 20000 // n))  # the reference is O(N^2): fewer steps
+        ref = statistics.median(time_reference(snaps[:ref_steps])) * 1e3
+        results[n] = fast
+        print(f"{n:>8}  {fast:>22.2f}  {ref:>17.1f}  {ref / fast:>7.0f}x")
+    if 1000 in results:
+        print(f"ms_per_step_1000={results[1000]:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
