@@ -228,3 +228,27 @@ def test_a_failed_run_leaves_no_summary(tmp_path, monkeypatch):
         run_prepared(prep, tmp_path / "out")
     assert not (tmp_path / "out" / SUMMARY).exists()
     assert "worker died" in json.loads((tmp_path / "out" / "error.json").read_text())["error"]
+
+
+@pytest.fixture
+def virtual_display(monkeypatch):
+    """An Xvfb display for sumo-gui (skipped where Xvfb is not installed)."""
+    import shutil
+
+    if not shutil.which("Xvfb"):
+        pytest.skip("Xvfb not installed: sumo-gui cannot open a window here")
+    display = f":{_free_port() % 500 + 100}"
+    proc = subprocess.Popen(["Xvfb", display, "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    monkeypatch.setenv("DISPLAY", display)
+    try:
+        yield display
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+def test_gui_run_gives_the_same_metrics(simulate, virtual_display):
+    gui, _ = simulate("merge", "duration_s=120", backend="traci", gui=True)
+    alone, _ = simulate("merge", "duration_s=120")
+    assert without_wall(gui) == without_wall(alone)
