@@ -238,8 +238,11 @@ def virtual_display(monkeypatch):
     if not shutil.which("Xvfb"):
         pytest.skip("Xvfb not installed: sumo-gui cannot open a window here")
     display = f":{_free_port() % 500 + 100}"
-    proc = subprocess.Popen(["Xvfb", display, "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        ["Xvfb", display, "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     monkeypatch.setenv("DISPLAY", display)
     try:
         yield display
