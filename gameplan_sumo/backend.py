@@ -39,10 +39,10 @@ class Backend(Protocol):
 
 
 def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Snapshot:
-    """rows: (x, y, speed, angle, lane, lane_pos) per vehicle, aligned with ``ids``."""
+    """rows: (x, y, speed, angle, lane, lane_pos, next_edge) per vehicle, aligned with ``ids``."""
     if not ids:
         return Snapshot.empty(time_s)
-    x, y, speed, angle, lane, pos = zip(*rows, strict=True)
+    x, y, speed, angle, lane, pos, nxt = zip(*rows, strict=True)
     return Snapshot(
         time_s,
         tuple(ids),
@@ -52,7 +52,26 @@ def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Sna
         np.asarray(angle),
         tuple(lane),
         np.asarray(pos),
+        tuple(nxt),
     )
+
+
+class _Routes:
+    """Each vehicle's route, read once when it is first seen (routes do not change here)."""
+
+    def __init__(self, api: Any) -> None:
+        self.api = api
+        self._routes: dict[str, tuple[str, ...]] = {}
+
+    def next_edge(self, vid: str, route_index: int) -> str:
+        route = self._routes.get(vid)
+        if route is None:
+            route = self._routes[vid] = tuple(self.api.vehicle.getRoute(vid))
+        return route[route_index + 1] if 0 <= route_index < len(route) - 1 else ""
+
+    def forget(self, ids: Any) -> None:
+        for vid in ids:
+            self._routes.pop(vid, None)
 
 
 class LibsumoBackend:
@@ -72,9 +91,11 @@ class LibsumoBackend:
             self.api.start([binary("sumo"), *sumo_args])
         except self.api.TraCIException as exc:
             raise SumoStartError(f"SUMO did not start: {exc}") from None
+        self._routes = _Routes(self.api)
 
     def step(self) -> None:
         self.api.simulationStep()
+        self._routes.forget(self.api.simulation.getArrivedIDList())
 
     def time_s(self) -> float:
         return self.api.simulation.getTime()
@@ -82,8 +103,16 @@ class LibsumoBackend:
     def snapshot(self) -> Snapshot:
         v = self.api.vehicle
         ids = list(v.getIDList())
+        nxt = self._routes.next_edge
         rows = [
-            (*v.getPosition(i), v.getSpeed(i), v.getAngle(i), v.getLaneID(i), v.getLanePosition(i))
+            (
+                *v.getPosition(i),
+                v.getSpeed(i),
+                v.getAngle(i),
+                v.getLaneID(i),
+                v.getLanePosition(i),
+                nxt(i, v.getRouteIndex(i)),
+            )
             for i in ids
         ]
         return _snapshot_from_rows(self.time_s(), ids, rows)
@@ -110,6 +139,7 @@ class TraciBackend:
             tc.VAR_ANGLE,
             tc.VAR_LANE_ID,
             tc.VAR_LANEPOSITION,
+            tc.VAR_ROUTE_INDEX,
         )
         self._attach_port = attach_port
         self._retries = connect_retries
@@ -132,6 +162,7 @@ class TraciBackend:
                 self.api = t.getConnection(self._label)
         except (t.TraCIException, t.FatalTraCIError) as exc:
             raise SumoStartError(f"SUMO did not start or could not be reached: {exc}") from None
+        self._routes = _Routes(self.api)
         self._subscribe(self.api.vehicle.getIDList())
 
     def _subscribe(self, ids: Any) -> None:
@@ -141,6 +172,7 @@ class TraciBackend:
     def step(self) -> None:
         self.api.simulationStep()
         self._subscribe(self.api.simulation.getDepartedIDList())
+        self._routes.forget(self.api.simulation.getArrivedIDList())
 
     def time_s(self) -> float:
         return self.api.simulation.getTime()
@@ -148,9 +180,17 @@ class TraciBackend:
     def snapshot(self) -> Snapshot:
         results = self.api.vehicle.getAllSubscriptionResults()
         ids = sorted(results, key=self._order_key())
-        p, s, a, ln, lp = self._vars
+        p, s, a, ln, lp, ri = self._vars
+        nxt = self._routes.next_edge
         rows = [
-            (*results[i][p], results[i][s], results[i][a], results[i][ln], results[i][lp])
+            (
+                *results[i][p],
+                results[i][s],
+                results[i][a],
+                results[i][ln],
+                results[i][lp],
+                nxt(i, results[i][ri]),
+            )
             for i in ids
         ]
         return _snapshot_from_rows(self.time_s(), ids, rows)

@@ -16,7 +16,9 @@ class Snapshot:
     """Observed state of all vehicles at ``time_s``; arrays are aligned with ``ids``.
 
     Positions are SUMO network coordinates [m]; speeds [m/s]; heading is SUMO's angle
-    [deg, 0 = north, clockwise]; ``lane_pos_m`` is the distance from the lane's start [m].
+    [deg, 0 = north, clockwise]; ``lane_pos_m`` is the distance from the lane's start [m];
+    ``next_edge`` is the next edge of the vehicle's route (what a turn signal or a
+    navigation intent tells a roadside unit).
     """
 
     time_s: float
@@ -27,6 +29,8 @@ class Snapshot:
     heading_deg: np.ndarray
     lane: tuple[str, ...]
     lane_pos_m: np.ndarray
+    #: Next edge of each vehicle's route ('' at its last edge); empty when not observed.
+    next_edge: tuple[str, ...] = ()
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -34,4 +38,4 @@ class Snapshot:
     @staticmethod
     def empty(time_s: float = 0.0) -> Snapshot:
         z = np.zeros(0)
-        return Snapshot(time_s, (), z, z, z, z, (), z)
+        return Snapshot(time_s, (), z, z, z, z, (), z, ())
