@@ -222,6 +222,15 @@ def make_backend(name: str, attach_port: int | None = None) -> Backend:
 HOLD_DURATION_S = 1.0e6
 
 
+def _release(api: Any, vehicle: str) -> None:
+    """Resume a vehicle waiting at its hold; one still driving up to it has the pending
+    stop removed instead."""
+    try:
+        api.vehicle.resume(vehicle)
+    except Exception:  # noqa: BLE001 - not stopped yet (libsumo and traci raise different types)
+        api.vehicle.replaceStop(vehicle, 0, "")
+
+
 def apply_commands(api: Any, commands: list) -> list[tuple[object, str]]:
     """Carry out controller commands; returns (command, error) for those SUMO refused
     (e.g. a stop "too close to brake"), so the controller can be told."""
@@ -239,7 +248,7 @@ def apply_commands(api: Any, commands: list) -> list[tuple[object, str]]:
                     duration=HOLD_DURATION_S,
                 )
             elif isinstance(cmd, Release):
-                api.vehicle.resume(cmd.vehicle)
+                _release(api, cmd.vehicle)
             elif isinstance(cmd, SetSpeed):
                 api.vehicle.setSpeed(cmd.vehicle, cmd.speed_m_s)
             elif isinstance(cmd, SetSpeedMode):

@@ -14,19 +14,57 @@ from .scenario import ScenarioError
 
 
 @dataclass(frozen=True)
+class Link:
+    """One movement through a junction: from an incoming lane onto an outgoing edge."""
+
+    index: int  # SUMO's link index at the junction
+    from_lane: str
+    to_edge: str
+    to_lane: str
+    via_lane: str  # first internal lane
+    direction: str  # s, l, r, t, ...
+    state: str  # SUMO's link state: M major, m minor, = equal, Z zipper, ...
+
+
+@dataclass(frozen=True)
 class JunctionModel:
-    """One junction: its incoming lanes (with lengths [m]) and outgoing edges."""
+    """One junction: incoming lanes (lengths [m]), outgoing edges, movements and their conflicts."""
 
     id: str
     node_type: str
     incoming_lanes: tuple[str, ...]
     incoming_lane_length_m: tuple[float, ...]
     outgoing_edges: tuple[str, ...]
+    links: tuple[Link, ...] = ()
+    #: Pairs of link indices that conflict (SUMO's junction foe matrix), both orders.
+    foes: frozenset[tuple[int, int]] = frozenset()
+    #: Incoming lanes whose traffic must not be stopped (a roundabout's ring, a highway's
+    #: main road): they yield by slowing down.
+    flowing_lanes: frozenset[str] = frozenset()
 
     @property
     def internal_prefix(self) -> str:
         """SUMO names the internal lanes of junction J ``:J_<n>_<lane>``."""
         return f":{self.id}_"
+
+    def link_for(self, lane: str, next_edge: str) -> Link | None:
+        """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its
+        lane if there is one, else the first link of its edge that leads there."""
+        edge = lane.rsplit("_", 1)[0]
+        fallback = None
+        for link in self.links:
+            if link.to_edge != next_edge:
+                continue
+            if link.from_lane == lane:
+                return link
+            if fallback is None and link.from_lane.rsplit("_", 1)[0] == edge:
+                fallback = link
+        return fallback
+
+    def conflict(self, a: int, b: int) -> bool:
+        """Do links ``a`` and ``b`` conflict (cross or merge)? A link never conflicts with itself
+        here: two vehicles on one movement follow each other."""
+        return (a, b) in self.foes
 
 
 @dataclass(frozen=True)
@@ -44,6 +82,16 @@ class NetworkModel:
     normal_edges: tuple[str, ...]
     #: Speed limit of every normal lane [m/s] (map data, not vehicle ground truth).
     lane_speed_m_s: dict[str, float]
+
+
+def _is_flowing(edge, node, ring_edges: set[str]) -> bool:
+    """Traffic that yields by slowing, never by stopping: a roundabout's ring, and at a zipper
+    the incoming edge of highest priority (the main road)."""
+    if edge.getID() in ring_edges:
+        return True
+    if node.getType() == "zipper":
+        return edge.getPriority() == max(e.getPriority() for e in node.getIncoming())
+    return False
 
 
 def read_sumo_net(path: Path):
@@ -75,16 +123,42 @@ def load_network_model(path: Path, junction_ids: list[str] | str = "auto") -> Ne
                 f" (it has {len(nodes)} nodes, e.g. {', '.join(sorted(nodes)[:6])})"
             )
         wanted = list(junction_ids)
+    ring_edges = {str(e) for r in net.getRoundabouts() for e in r.getEdges()}
     junctions = {}
     for jid in wanted:
         node = nodes[jid]
         lanes = [lane for e in node.getIncoming() for lane in e.getLanes()]
+        links = tuple(
+            Link(
+                c.getJunctionIndex(),
+                c.getFromLane().getID(),
+                c.getTo().getID(),
+                c.getToLane().getID(),
+                c.getViaLaneID() or "",
+                c.getDirection(),
+                c.getState(),
+            )
+            for c in node.getConnections()
+            if c.getJunctionIndex() >= 0
+        )
+        foes = frozenset(
+            (a.index, b.index)
+            for a in links
+            for b in links
+            if a.index != b.index
+            and (node.areFoes(a.index, b.index) or node.areFoes(b.index, a.index))
+        )
         junctions[jid] = JunctionModel(
             id=jid,
             node_type=node.getType(),
             incoming_lanes=tuple(lane.getID() for lane in lanes),
             incoming_lane_length_m=tuple(float(lane.getLength()) for lane in lanes),
             outgoing_edges=tuple(e.getID() for e in node.getOutgoing()),
+            links=links,
+            foes=foes,
+            flowing_lanes=frozenset(
+                lane.getID() for lane in lanes if _is_flowing(lane.getEdge(), node, ring_edges)
+            ),
         )
     edges = [e for e in net.getEdges() if e.getFunction() == "" and e.allows("passenger")]
     sources = tuple(e.getID() for e in edges if not e.getIncoming())

@@ -21,25 +21,34 @@ TRIPINFO_COLUMNS = {
     "arrival": "arrival_s",
     "duration": "duration_s",
     "routeLength": "route_length_m",
-    "timeLoss": "time_loss_s",
-    "waitingTime": "waiting_time_s",
+    "timeLoss": "sumo_time_loss_s",
+    "waitingTime": "sumo_waiting_time_s",
+    "stopTime": "stop_time_s",
     "departDelay": "depart_delay_s",
 }
 
 
 def read_tripinfo(path: Path) -> pd.DataFrame:
-    """One row per vehicle that departed; ``arrived`` is False for unfinished trips."""
+    """One row per vehicle that departed; ``arrived`` is False for unfinished trips.
+
+    ``time_loss_s`` and ``waiting_time_s`` include the time held at stops (``stop_time_s``),
+    which SUMO's own timeLoss and waitingTime leave out.
+    """
     rows = []
     for _, el in ET.iterparse(path):
         if el.tag == "tripinfo":
             row = {"vehicle_id": el.get("id")}
             row.update({col: float(el.get(attr, "nan")) for attr, col in TRIPINFO_COLUMNS.items()})
+            # SUMO leaves scheduled stops out of timeLoss and waitingTime; a controller's
+            # holds are stops, so they are added back: delay is delay, whoever imposed it
+            row["time_loss_s"] = row["sumo_time_loss_s"] + row["stop_time_s"]
+            row["waiting_time_s"] = row["sumo_waiting_time_s"] + row["stop_time_s"]
             row["arrived"] = row["arrival_s"] >= 0 and el.get("vaporized", "") == ""
             if not row["arrived"]:  # SUMO writes -1 for unfinished trips
                 row["arrival_s"] = row["duration_s"] = math.nan
             rows.append(row)
             el.clear()
-    columns = ["vehicle_id", *TRIPINFO_COLUMNS.values(), "arrived"]
+    columns = ["vehicle_id", *TRIPINFO_COLUMNS.values(), "time_loss_s", "waiting_time_s", "arrived"]
     return pd.DataFrame(rows, columns=columns)
 
 

@@ -28,6 +28,7 @@ from .backend import SumoStartError, apply_commands, make_backend
 from .controller import Controller
 from .deadlock import DeadlockDetector
 from .demand import PlannedVehicle, ground_truth_frame, plan_vehicles, write_routes
+from .humans import EnviousDrivers, IncentiveSettings
 from .junctions import NetworkModel, load_network_model
 from .metrics import (
     junction_crossings,
@@ -41,8 +42,9 @@ from .metrics import (
 )
 from .networks import resolve_network
 from .observation import Snapshot
+from .records import auction_metrics, auction_records
 from .scenario import Scenario
-from .strategies import strategy_factory
+from .strategies import StrategyContext, strategy_factory
 from .sumo_tools import binary, sumo_version
 
 #: Files a run writes into its folder (SUMO's outputs are the source of truth).
@@ -57,6 +59,7 @@ SUMO_LOG = "sumo.log"
 #: SUMO also prints every warning to the console (stderr); during a run that goes here.
 CONSOLE_LOG = "sumo.console.log"
 VEHICLES = "vehicles.parquet"
+AUCTIONS = "auctions.parquet"
 SUMMARY = "summary.json"
 ERROR = "error.json"
 RUN_FILES = (
@@ -70,6 +73,7 @@ RUN_FILES = (
     SUMO_LOG,
     CONSOLE_LOG,
     VEHICLES,
+    AUCTIONS,
     SUMMARY,
     ERROR,
 )
@@ -209,11 +213,11 @@ def run(
         try:
             with _console_to(out_dir / CONSOLE_LOG):
                 sim.start(["--configuration-file", str(config.resolve())], gui=gui)
-                detector, sim_end_s = _simulate(prep, sim, progress, observers)
+                state = _simulate(prep, sim, progress, observers)
         finally:
             sim.close()  # also flushes SUMO's output files
         wall_s = time.perf_counter() - started
-        summary = _summarise(prep, out_dir, backend, detector, sim_end_s, wall_s)
+        summary = _summarise(prep, out_dir, backend, state, wall_s)
     except BaseException as exc:
         _write_json_atomic(
             out_dir / ERROR,
@@ -247,23 +251,46 @@ def _log_tail(path: Path, lines: int = 20) -> list[str]:
         return []
 
 
+@dataclass
+class RunState:
+    """What the step loop leaves for the evaluation."""
+
+    detector: DeadlockDetector
+    sim_end_s: float
+    controller: Any = None
+    drivers: EnviousDrivers | None = None
+    refused_commands: int = 0
+
+
 def _simulate(
     prep: PreparedRun, sim: Any, progress: ProgressCallback | None, observers: Sequence[Observer]
-) -> tuple[DeadlockDetector, float]:
-    """The step loop: observe, detect deadlocks, let the controller act. Returns the
-    detector and the simulated time at which the run ended [s]."""
+) -> RunState:
+    """The step loop: observe, detect deadlocks, let the controller act and the simulated
+    drivers react."""
     s = prep.scenario
     api = sim.api
     if s.speed_limit_m_s is not None:
         for edge in prep.network.normal_edges:
             api.edge.setMaxSpeed(edge, s.speed_limit_m_s)
-    controller: Controller | None = strategy_factory(s.strategy)(prep.network.junctions, s)
+    _, _, control_seed, drivers_seed = np.random.SeedSequence(s.seed).spawn(4)
+    context = StrategyContext(prep.network, s, np.random.default_rng(control_seed))
+    controller: Controller | None = strategy_factory(s.strategy)(context)
+    drivers = None
+    if controller is not None and s.compliance == "incentive" and hasattr(controller, "turn_order"):
+        valuations = {v.id: v.driver.valuation for v in prep.vehicles}
+        drivers = EnviousDrivers(
+            valuations,
+            IncentiveSettings(s.incentive.base_rate_per_s, s.incentive.wait_scale_s),
+            np.random.default_rng(drivers_seed),
+            s.step_length_s,
+        )
     detector = DeadlockDetector(
         prep.network.junctions,
         s.deadlock_standstill_s,
         s.deadlock.speed_threshold_m_s,
         s.deadlock.zone_length_m,
     )
+    state = RunState(detector, 0.0, controller, drivers)
     last_depart = max((v.depart_s for v in prep.vehicles), default=0.0)
     end_s = prep.end_s
     step = 0
@@ -275,7 +302,10 @@ def _simulate(
         for observer in observers:
             observer.observe(snap)
         if controller is not None:
-            apply_commands(api, controller.decide(snap))
+            commands = controller.decide(snap)
+            if drivers is not None:
+                commands += drivers.step(snap, controller)
+            state.refused_commands += len(apply_commands(api, commands))
         t = snap.time_s
         if progress is not None and step % 200 == 0:
             progress(t, end_s)
@@ -285,18 +315,15 @@ def _simulate(
             break
     if progress is not None:
         progress(end_s, end_s)
-    return detector, t
+    state.sim_end_s = t
+    return state
 
 
 def _summarise(
-    prep: PreparedRun,
-    out_dir: Path,
-    backend: str,
-    detector: DeadlockDetector,
-    sim_end_s: float,
-    wall_s: float,
+    prep: PreparedRun, out_dir: Path, backend: str, state: RunState, wall_s: float
 ) -> dict[str, Any]:
     s = prep.scenario
+    detector, sim_end_s = state.detector, state.sim_end_s
     trips = read_tripinfo(out_dir / TRIPINFO)
     pairs = unique_pairs(read_collisions(out_dir / COLLISIONS))
     crossings = junction_crossings(prep.network.junctions, read_edge_entered(out_dir / EDGEDATA))
@@ -366,6 +393,12 @@ def _summarise(
     summary.update(trip_metrics(trips))
     if s.demand.mode == "episode":
         summary.update(_episode_metrics(vehicles, pairs, detector))
+    if state.controller is not None and hasattr(state.controller, "auction_log"):
+        auctions = auction_records(state.controller, state.drivers, truth, pairs, detector.events)
+        tmp = out_dir / f".{AUCTIONS}.tmp"
+        auctions.to_parquet(tmp, index=False)
+        os.replace(tmp, out_dir / AUCTIONS)
+        summary.update(auction_metrics(auctions, state, len(pairs)))
     return summary
 
 

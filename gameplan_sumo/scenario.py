@@ -93,6 +93,37 @@ class BehaviorConfig:
 
 
 @dataclass(frozen=True)
+class ControlConfig:
+    """Junction controller (auction strategies), see ``gameplan_sumo/control.py``."""
+
+    #: Lead vehicles this close to the stop line are active agents [m].
+    zone_length_m: float = 50.0
+    #: Release the first waiting agent when nothing moved at a junction for this long [s].
+    watchdog_s: float = 20.0
+    #: Flowing traffic (ring, main road) that must yield slows to this share of its speed...
+    yield_speed_factor: float = 0.5
+    #: ...but not below this [m/s].
+    min_yield_speed_m_s: float = 5.0
+    #: Economic auction: initial wallets drawn uniformly in [wallet_min, wallet_max] [credits].
+    wallet_min: float = 50.0
+    wallet_max: float = 150.0
+    #: Economic auction: share of its wallet a driver bids.
+    bid_share: float = 0.1
+    #: Economic auction: system-wallet credits added per second a lead has waited.
+    subsidy_per_s: float = 0.5
+
+
+@dataclass(frozen=True)
+class IncentiveConfig:
+    """Defection model of the simulated drivers (``compliance: incentive``), see ``humans.py``."""
+
+    #: Rate at which an envious driver with valuation 1 breaks form when it has just stopped [1/s].
+    base_rate_per_s: float = 0.05
+    #: The rate grows by the base rate for every this-many seconds waited [s].
+    wait_scale_s: float = 10.0
+
+
+@dataclass(frozen=True)
 class SumoConfig:
     """Extra SUMO options, appended to the ones every study run needs (e.g. ``{"device.ssm.probability": 1}``)."""
 
@@ -110,6 +141,10 @@ class Scenario:
     #: Junction ids to observe and control, or ``auto`` (every node with >= 2 incoming edges).
     junctions: Literal["auto"] | list[str] = "auto"
     strategy: str = "sumo"
+    #: ``full``: every driver follows the turn order; ``incentive``: envious drivers may break form.
+    compliance: Literal["full", "incentive"] = "full"
+    #: Let non-conflicting movements go together (false: strictly one vehicle at a time).
+    concurrent: bool = True
     seed: int = 1
     #: Demand period [s]; the run stops once all vehicles are done or after ``drain_s`` more.
     duration_s: float = 3600.0
@@ -121,6 +156,8 @@ class Scenario:
     drivers: DriversConfig = field(default_factory=DriversConfig)
     deadlock: DeadlockConfig = field(default_factory=DeadlockConfig)
     behavior: BehaviorConfig = field(default_factory=BehaviorConfig)
+    control: ControlConfig = field(default_factory=ControlConfig)
+    incentive: IncentiveConfig = field(default_factory=IncentiveConfig)
     sumo: SumoConfig = field(default_factory=SumoConfig)
     #: Folder the scenario was read from; relative network paths resolve against it.
     base_dir: str | None = None
@@ -378,5 +415,20 @@ def _check_values(s: Scenario) -> None:
                 key,
                 f"must be {'> 0' if section == 'scales' else '>= 0'}, got {value}",
             )
+    c = s.control
+    need(c.zone_length_m > 0, "control.zone_length_m", f"must be > 0, got {c.zone_length_m}")
+    need(c.watchdog_s > 0, "control.watchdog_s", f"must be > 0, got {c.watchdog_s}")
+    need(0 < c.yield_speed_factor <= 1, "control.yield_speed_factor", "must be in (0, 1]")
+    need(c.min_yield_speed_m_s >= 0, "control.min_yield_speed_m_s", "must be >= 0")
+    need(
+        0 <= c.wallet_min <= c.wallet_max,
+        "control.wallet_min",
+        "need 0 <= wallet_min <= wallet_max",
+    )
+    need(0 < c.bid_share <= 1, "control.bid_share", "must be in (0, 1]")
+    need(c.subsidy_per_s >= 0, "control.subsidy_per_s", "must be >= 0")
+    i = s.incentive
+    need(i.base_rate_per_s >= 0, "incentive.base_rate_per_s", "must be >= 0")
+    need(i.wait_scale_s > 0, "incentive.wait_scale_s", "must be > 0")
     for opt in s.sumo.options:
         need(not opt.startswith("-"), f"sumo.options.{opt}", "write option names without dashes")

@@ -17,7 +17,8 @@ class HoldWestUntil:
     """Holds the first vehicle of each W2C lane at its stop line until RELEASE_AT_S
     (the ones behind queue up naturally)."""
 
-    def __init__(self, junctions, scenario):
+    def __init__(self, ctx):
+        junctions = ctx.network.junctions
         lanes = dict(
             zip(junctions["C"].incoming_lanes, junctions["C"].incoming_lane_length_m, strict=True)
         )

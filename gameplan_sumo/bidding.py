@@ -1,0 +1,123 @@
+"""How each strategy bids in a junction auction (pure; sees only snapshots).
+
+- ``gameplan``: bid = the behaviour profile's zeta (CMetric by default);
+- ``fifo``: bid = time since the vehicle entered the control zone (first come, first served);
+- ``random``: bid = a number drawn once per vehicle, independent of its behaviour;
+- ``economic``: money (Carlino et al. 2013): each vehicle has a wallet, bids a share of it,
+  vehicles queued behind the lead add their bids to the lead's, and a system wallet adds
+  funds for waiting; the turn's position-auction payment is taken from the wallet when the
+  vehicle is released.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from .auction import AuctionResult
+from .behavior import BehaviorProfile
+from .observation import Snapshot
+
+
+class Bidder(Protocol):
+    """A bidding strategy. ``observe`` sees every snapshot; ``bids`` is asked per auction."""
+
+    def observe(self, snap: Snapshot) -> None: ...
+
+    def bids(
+        self,
+        junction: str,
+        agents: list[str],
+        queued: dict[str, list[str]],
+        zone_entry_s: dict[str, float],
+        now_s: float,
+    ) -> dict[str, float]: ...
+
+    def on_release(self, vehicle: str, result: AuctionResult) -> None: ...
+
+
+class ProfileBids:
+    """GamePlan: the bid is the vehicle's current behaviour score zeta."""
+
+    def __init__(self, profile: BehaviorProfile) -> None:
+        self.profile = profile
+        self._zeta: dict[str, float] = {}
+
+    def observe(self, snap: Snapshot) -> None:
+        self._zeta = self.profile.update(snap).as_dict()
+
+    def bids(self, junction, agents, queued, zone_entry_s, now_s):
+        return {a: max(0.0, self._zeta.get(a, 0.0)) for a in agents}
+
+    def on_release(self, vehicle, result):
+        pass
+
+
+class FifoBids:
+    """First in, first out: the longer in the control zone, the higher the bid [s]."""
+
+    def observe(self, snap):
+        pass
+
+    def bids(self, junction, agents, queued, zone_entry_s, now_s):
+        return {a: now_s - zone_entry_s.get(a, now_s) for a in agents}
+
+    def on_release(self, vehicle, result):
+        pass
+
+
+@dataclass
+class RandomBids:
+    """Bids independent of behaviour (the paper's "a driver's height"): uniform, once per vehicle."""
+
+    rng: np.random.Generator
+    _bid: dict[str, float] = field(default_factory=dict)
+
+    def observe(self, snap):
+        pass
+
+    def bids(self, junction, agents, queued, zone_entry_s, now_s):
+        return {a: self._bid.setdefault(a, float(self.rng.random())) for a in agents}
+
+    def on_release(self, vehicle, result):
+        pass
+
+
+@dataclass
+class EconomicBids:
+    """Monetary auction with wallets (budgets independent of driving behaviour)."""
+
+    rng: np.random.Generator
+    #: Range of the initial wallet [credits].
+    wallet_range: tuple[float, float] = (50.0, 150.0)
+    #: Share of its wallet a driver bids.
+    bid_share: float = 0.1
+    #: System wallet: credits added to a lead's bid per second it has waited in the zone.
+    subsidy_per_s: float = 0.5
+    wallets: dict[str, float] = field(default_factory=dict)
+    paid: dict[str, float] = field(default_factory=dict)
+
+    def observe(self, snap):
+        pass
+
+    def _own(self, vehicle: str) -> float:
+        if vehicle not in self.wallets:
+            self.wallets[vehicle] = float(self.rng.uniform(*self.wallet_range))
+        return self.bid_share * self.wallets[vehicle]
+
+    def bids(self, junction, agents, queued, zone_entry_s, now_s):
+        out = {}
+        for a in agents:
+            behind = sum(self._own(q) for q in queued.get(a, ()))
+            waited = now_s - zone_entry_s.get(a, now_s)
+            out[a] = self._own(a) + behind + self.subsidy_per_s * waited
+        return out
+
+    def on_release(self, vehicle, result):
+        """Second-price (position-auction) payment, deducted from the wallet."""
+        turn = result.turn_of(vehicle)
+        pay = min(float(result.payments[turn]), self.wallets.get(vehicle, 0.0))
+        self.wallets[vehicle] = self.wallets.get(vehicle, 0.0) - pay
+        self.paid[vehicle] = self.paid.get(vehicle, 0.0) + pay

@@ -1,0 +1,328 @@
+"""The junction controller: auctions turn into a turn order that SUMO vehicles follow.
+
+One pass per step over all controlled junctions (sees only snapshots, returns commands):
+
+1. every vehicle on a stoppable incoming lane gets a hold at the stop line as soon as it
+   is seen (on the lane that leads to its next edge), early enough to brake comfortably;
+2. the active agents of a junction are the lead vehicles of its incoming lanes inside the
+   control zone; whenever that set changes, a new auction orders them (vehicles already
+   released keep their place);
+3. agents are released in auction order: an agent goes when its movement conflicts with
+   no released vehicle still on the junction and with no agent ahead of it that has not
+   gone yet (``concurrent: true``), or only when the junction is empty and it is first
+   (``concurrent: false``, the paper's one at a time);
+4. traffic on flowing lanes (a roundabout's ring, a highway's main road) is never stopped:
+   when a conflicting vehicle has been released before it, it is slowed to open a gap;
+5. a watchdog releases the first agent when nothing has moved for ``watchdog_s`` (the
+   documented deadlock resolution; each one is recorded).
+
+A released vehicle gets speed mode 23 (it ignores approaching foes, which are held, but not
+vehicles already on the junction); where its movement meets a flowing lane it keeps SUMO's
+default 31 and merges by SUMO's own rules into the gap the controller opened.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .auction import AuctionResult, run_auction
+from .bidding import Bidder
+from .controller import Command, HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
+from .junctions import JunctionModel, internal_lane_junction
+from .observation import Snapshot
+
+
+@dataclass
+class _Junction:
+    """Mutable per-junction state of the controller."""
+
+    model: JunctionModel
+    held: set[str] = field(default_factory=set)
+    #: Released (or otherwise entered) vehicles not yet off the junction -> their link index.
+    released: dict[str, int | None] = field(default_factory=dict)
+    zone_entry_s: dict[str, float] = field(default_factory=dict)
+    agents: frozenset[str] = frozenset()
+    result: AuctionResult | None = None
+    auction_id: int = -1
+    #: Flowing vehicles currently slowed down to open a gap.
+    slowed: set[str] = field(default_factory=set)
+    last_progress_s: float = 0.0
+    #: (time, vehicle) of every release, for the drivers' sense of who went first.
+    releases: list[tuple[float, str]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ControlSettings:
+    """Controller parameters (scenario keys ``concurrent`` and ``control.*``)."""
+
+    concurrent: bool = True
+    zone_length_m: float = 50.0
+    #: Stop this far before the end of the incoming lane [m].
+    stop_before_end_m: float = 1.0
+    #: Release the first agent when nothing moved at a junction for this long [s].
+    watchdog_s: float = 20.0
+    #: A flowing vehicle that must yield is slowed to this share of its speed...
+    yield_speed_factor: float = 0.5
+    #: ...but never below this speed [m/s].
+    min_yield_speed_m_s: float = 5.0
+
+
+class TurnController:
+    """Runs the auctions of every controlled junction and enforces the turn orders."""
+
+    def __init__(
+        self,
+        junctions: dict[str, JunctionModel],
+        bidder: Bidder,
+        strategy: str,
+        settings: ControlSettings,
+        rng: np.random.Generator,
+    ) -> None:
+        self.bidder = bidder
+        self.strategy = strategy
+        self.settings = settings
+        self.rng = rng
+        self.junctions = {jid: _Junction(j) for jid, j in junctions.items()}
+        self._lane = {
+            lane: (jid, length)
+            for jid, j in junctions.items()
+            for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
+        }
+        self._via = {
+            link.via_lane: (jid, link.index) for jid, j in junctions.items() for link in j.links
+        }
+        self._next_auction = 0
+        #: One dict per auction (the evaluation side adds valuations, welfare, outcomes).
+        self.auction_log: list[dict[str, Any]] = []
+        #: One dict per release: auction, vehicle, time, forced by the watchdog or not.
+        self.release_log: list[dict[str, Any]] = []
+        self.defected: set[str] = set()
+
+    # -- what drivers are told ----------------------------------------------------------
+
+    def turn_order(self, jid: str) -> tuple[str, ...]:
+        """The current turn order at ``jid`` (vehicles still waiting, first to go first)."""
+        j = self.junctions[jid]
+        return tuple(v for v in j.result.order if v not in j.released) if j.result else ()
+
+    def held_agents(self, jid: str) -> list[str]:
+        """Active agents at ``jid`` that are being held."""
+        j = self.junctions[jid]
+        return [v for v in j.agents if v in j.held]
+
+    def released_since(self, jid: str, since_s: float) -> list[str]:
+        return [v for t, v in self.junctions[jid].releases if t >= since_s]
+
+    def auction_of(self, jid: str) -> int:
+        return self.junctions[jid].auction_id
+
+    def note_defection(self, vehicle: str, jid: str, link: int | None) -> None:
+        """A driver broke form: it is no longer held, and blocks conflicting movements
+        until it has left the junction."""
+        j = self.junctions[jid]
+        j.held.discard(vehicle)
+        j.released[vehicle] = link
+        self.defected.add(vehicle)
+
+    # -- the step --------------------------------------------------------------------------
+
+    def decide(self, snap: Snapshot) -> list[Command]:
+        self.bidder.observe(snap)
+        lanes: dict[str, dict[str, list[int]]] = {jid: {} for jid in self.junctions}
+        inside: dict[str, list[int]] = {jid: [] for jid in self.junctions}
+        for i, lane in enumerate(snap.lane):
+            hit = self._lane.get(lane)
+            if hit is not None:
+                lanes[hit[0]].setdefault(lane, []).append(i)
+                continue
+            jid = internal_lane_junction(lane)
+            if jid in inside:
+                inside[jid].append(i)
+        in_network = set(snap.ids)
+        commands: list[Command] = []
+        for jid, j in self.junctions.items():
+            commands += self._junction_step(j, snap, lanes[jid], inside[jid], in_network)
+        return commands
+
+    def _junction_step(
+        self,
+        j: _Junction,
+        snap: Snapshot,
+        on_lanes: dict[str, list[int]],
+        inside: list[int],
+        in_network: set[str],
+    ) -> list[Command]:
+        s, model, now = self.settings, j.model, snap.time_s
+        cmds: list[Command] = []
+        present = {snap.ids[i] for idx in on_lanes.values() for i in idx} | {
+            snap.ids[i] for i in inside
+        }
+        # 1. vehicles that left the junction
+        for v in [v for v in j.released if v not in present]:
+            del j.released[v]
+            j.last_progress_s = now
+            if v in in_network:
+                cmds.append(SetSpeedMode(v, SpeedMode.default()))
+            self.defected.discard(v)
+        for v in [v for v in j.held if v not in present]:
+            j.held.discard(v)  # left without a release: teleported or removed
+        # 2. vehicles on the junction that nobody released (flowing traffic, failed holds)
+        for i in inside:
+            v = snap.ids[i]
+            if v not in j.released:
+                j.held.discard(v)
+                j.released[v] = self._via.get(snap.lane[i], (None, None))[1]
+                j.last_progress_s = now
+        # 3. holds, zone entries, active agents
+        leads: dict[str, int] = {}
+        for lane, idx in on_lanes.items():
+            length = self._lane[lane][1]
+            flowing = lane in model.flowing_lanes
+            lead = max(idx, key=lambda i: snap.lane_pos_m[i])
+            for i in idx:
+                v = snap.ids[i]
+                if v in j.released:
+                    continue
+                if length - snap.lane_pos_m[i] <= s.zone_length_m:
+                    j.zone_entry_s.setdefault(v, now)
+                if not flowing and v not in j.held:
+                    cmds.append(
+                        self._hold(model, v, lane, snap.next_edge[i] if snap.next_edge else "")
+                    )
+                    j.held.add(v)
+            v = snap.ids[lead]
+            if v not in j.released and length - snap.lane_pos_m[lead] <= s.zone_length_m:
+                leads[v] = lead
+        # 4. a new auction when the set of active agents changes
+        agents = frozenset(leads)
+        if agents != j.agents:
+            j.agents = agents
+            if agents:
+                self._auction(j, snap, leads, on_lanes, now)
+        # 5. releases in turn order, slowing flowing traffic that must yield
+        cmds += self._release(j, snap, leads, now)
+        return cmds
+
+    def _hold(self, model: JunctionModel, v: str, lane: str, next_edge: str) -> HoldAtStopLine:
+        link = model.link_for(lane, next_edge)
+        stop_lane = link.from_lane if link else lane
+        edge, index = stop_lane.rsplit("_", 1)
+        length = self._lane[stop_lane][1] if stop_lane in self._lane else self._lane[lane][1]
+        return HoldAtStopLine(
+            v, edge, int(index), max(0.0, length - self.settings.stop_before_end_m)
+        )
+
+    def _auction(
+        self,
+        j: _Junction,
+        snap: Snapshot,
+        leads: dict[str, int],
+        on_lanes: dict[str, list[int]],
+        now: float,
+    ) -> None:
+        agents = sorted(leads)
+        queued = {}
+        for idx in on_lanes.values():
+            lane_vehicles = sorted(idx, key=lambda i: -snap.lane_pos_m[i])
+            if snap.ids[lane_vehicles[0]] in leads:
+                queued[snap.ids[lane_vehicles[0]]] = [snap.ids[i] for i in lane_vehicles[1:]]
+        bids = self.bidder.bids(j.model.id, agents, queued, j.zone_entry_s, now)
+        j.result = run_auction(bids, self.rng)
+        j.auction_id = self._next_auction
+        self._next_auction += 1
+        self.auction_log.append(
+            {
+                "auction_id": j.auction_id,
+                "junction": j.model.id,
+                "time_s": now,
+                "strategy": self.strategy,
+                "concurrent": self.settings.concurrent,
+                "order": list(j.result.order),
+                "bids": j.result.bids.tolist(),
+                "slot_quality": j.result.slot_quality.tolist(),
+                "payments": j.result.payments.tolist(),
+                "released_before": sorted(j.released),
+            }
+        )
+
+    def _movement(self, j: _Junction, snap: Snapshot, i: int) -> int | None:
+        link = j.model.link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
+        return link.index if link else None
+
+    def _conflicts(self, j: _Junction, link: int | None, others: list[int | None]) -> bool:
+        if link is None:
+            return bool(others)  # unknown movement: assume the worst
+        return any(o is None or j.model.conflict(link, o) for o in others)
+
+    def _release(
+        self, j: _Junction, snap: Snapshot, leads: dict[str, int], now: float
+    ) -> list[Command]:
+        s, cmds = self.settings, []
+        if j.result is None:
+            return cmds
+        pending = [v for v in j.result.order if v in leads and v not in j.released]
+        ahead: list[int | None] = []  # movements of agents ahead in the order still waiting
+        for v in pending:
+            i = leads[v]
+            link = self._movement(j, snap, i)
+            busy = list(j.released.values())
+            flowing = snap.lane[i] in j.model.flowing_lanes
+            if flowing:
+                must_yield = self._conflicts(j, link, busy)
+                cmds += self._yield(j, v, snap.speed_m_s[i], must_yield)
+                ahead.append(link)
+                continue
+            if s.concurrent:
+                free = not self._conflicts(j, link, busy) and not self._conflicts(j, link, ahead)
+            else:
+                free = not busy and not ahead
+            if free:
+                cmds += self._go(j, v, link, now, forced=False)
+            else:
+                ahead.append(link)
+        waiting = [v for v in pending if v in j.held]
+        if waiting and now - j.last_progress_s >= s.watchdog_s:
+            v = waiting[0]
+            cmds += self._go(j, v, self._movement(j, snap, leads[v]), now, forced=True)
+        for v in [v for v in j.slowed if v not in leads]:  # slowed vehicles that went on
+            j.slowed.discard(v)
+            cmds.append(SetSpeed(v, -1.0))
+        return cmds
+
+    def _yield(self, j: _Junction, v: str, speed: float, must_yield: bool) -> list[Command]:
+        s = self.settings
+        if must_yield:
+            j.slowed.add(v)
+            return [SetSpeed(v, max(s.min_yield_speed_m_s, s.yield_speed_factor * speed))]
+        if v in j.slowed:
+            j.slowed.discard(v)
+            return [SetSpeed(v, -1.0)]
+        return []
+
+    def _go(
+        self, j: _Junction, v: str, link: int | None, now: float, forced: bool
+    ) -> list[Command]:
+        j.held.discard(v)
+        j.released[v] = link
+        j.releases.append((now, v))
+        j.last_progress_s = now
+        self.bidder.on_release(v, j.result)
+        self.release_log.append(
+            {
+                "auction_id": j.auction_id,
+                "junction": j.model.id,
+                "vehicle": v,
+                "time_s": now,
+                "forced": forced,
+            }
+        )
+        meets_flow = link is not None and any(
+            j.model.conflict(link, other.index)
+            for other in j.model.links
+            if other.from_lane in j.model.flowing_lanes
+        )
+        mode = SpeedMode.default() if (forced or meets_flow) else SpeedMode.released()
+        return [Release(v), SetSpeedMode(v, mode)]

@@ -1,0 +1,118 @@
+"""Per-auction records for evaluation: the controller's decisions joined with ground truth.
+
+The controller logs what it decided (agents, bids, order, payments). Only here, after the
+run, are the hidden valuations joined in to compute utilities and welfare, and outcomes
+attributed to the auction in force at the junction when they happened: defections
+(the drivers' log), collisions on the junction's internal lanes (SUMO's collision output)
+and deadlocks (the detector).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .junctions import internal_lane_junction
+
+COLUMNS = [
+    "auction_id",
+    "junction",
+    "time_s",
+    "strategy",
+    "concurrent",
+    "agents",
+    "order",
+    "bids",
+    "slot_quality",
+    "payments",
+    "valuations",
+    "utilities",
+    "welfare",
+    "welfare_optimal",
+    "welfare_efficiency",
+    "released",
+    "forced_releases",
+    "defections",
+    "collisions",
+    "deadlocks",
+]
+
+
+def _in_force(auctions: pd.DataFrame, junction: str, time_s: float) -> int | None:
+    """The auction at ``junction`` in force at ``time_s`` (the latest one held by then)."""
+    rows = auctions[(auctions["junction"] == junction) & (auctions["time_s"] <= time_s)]
+    return int(rows["auction_id"].iloc[-1]) if len(rows) else None
+
+
+def auction_records(
+    controller: Any, drivers: Any, truth: pd.DataFrame, collisions: list, deadlocks: list
+) -> pd.DataFrame:
+    """One row per auction (see COLUMNS); list-valued columns are aligned with ``order``."""
+    log = pd.DataFrame(controller.auction_log)
+    if log.empty:
+        return pd.DataFrame(columns=COLUMNS)
+    log = log.sort_values(["time_s", "auction_id"], kind="stable").reset_index(drop=True)
+    valuation = dict(zip(truth["vehicle_id"], truth["valuation"], strict=True))
+    vals, utils, welfare, best = [], [], [], []
+    for order, alpha, pay in zip(log["order"], log["slot_quality"], log["payments"], strict=True):
+        v = np.array([valuation.get(a, math.nan) for a in order], dtype=float)
+        a = np.asarray(alpha)
+        vals.append(v.tolist())
+        utils.append((v * a - np.asarray(pay)).tolist())
+        welfare.append(float(v @ a))
+        best.append(float(np.sort(v)[::-1] @ a))  # the order by true valuation
+    log["agents"] = log["order"].apply(sorted)
+    log["valuations"], log["utilities"], log["welfare"] = vals, utils, welfare
+    log["welfare_optimal"] = best
+    log["welfare_efficiency"] = np.where(
+        np.asarray(best) > 0, np.asarray(welfare) / np.asarray(best), 1.0
+    )
+
+    released: dict[int, list[str]] = {}
+    forced: dict[int, int] = {}
+    for r in controller.release_log:
+        released.setdefault(r["auction_id"], []).append(r["vehicle"])
+        forced[r["auction_id"]] = forced.get(r["auction_id"], 0) + int(r["forced"])
+    log["released"] = log["auction_id"].map(lambda a: released.get(a, []))
+    log["forced_releases"] = log["auction_id"].map(lambda a: forced.get(a, 0))
+
+    def count(events: list[tuple[str, float]]) -> dict[int, int]:
+        out: dict[int, int] = {}
+        for junction, t in events:
+            a = _in_force(log, junction, t)
+            if a is not None:
+                out[a] = out.get(a, 0) + 1
+        return out
+
+    defections = count([(d["junction"], d["time_s"]) for d in (drivers.log if drivers else [])])
+    on_junction = [(internal_lane_junction(c.lane), c.time_s) for c in collisions]
+    crashes = count([(j, t) for j, t in on_junction if j in controller.junctions])
+    locks = count(
+        [(e.junction, e.start_s) for e in deadlocks if e.junction in controller.junctions]
+    )
+    for name, counts in (("defections", defections), ("collisions", crashes), ("deadlocks", locks)):
+        log[name] = log["auction_id"].map(lambda a, c=counts: c.get(a, 0)).astype(int)
+    return log[COLUMNS]
+
+
+def auction_metrics(auctions: pd.DataFrame, state: Any, collisions: int) -> dict[str, Any]:
+    """Run-level figures of a controlled run, for summary.json."""
+    n = len(auctions)
+    drivers = state.drivers
+    contested = auctions[auctions["order"].apply(len) >= 2] if n else auctions
+    return {
+        "auctions": n,
+        "defections": len(drivers.log) if drivers else 0,
+        "forced_releases": int(auctions["forced_releases"].sum()) if n else 0,
+        "refused_commands": state.refused_commands,
+        "mean_welfare": round(float(auctions["welfare"].mean()), 6) if n else None,
+        # welfare / the welfare of ordering by true valuation, over auctions of >= 2 agents
+        "contested_auctions": len(contested),
+        "welfare_efficiency": round(float(contested["welfare_efficiency"].mean()), 6)
+        if len(contested)
+        else None,
+        "collisions_per_100_auctions": round(100.0 * collisions / n, 4) if n else None,
+    }
