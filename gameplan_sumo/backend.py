@@ -234,7 +234,7 @@ def _release(api: Any, vehicle: str) -> None:
 def apply_commands(api: Any, commands: list) -> list[tuple[object, str]]:
     """Carry out controller commands; returns (command, error) for those SUMO refused
     (e.g. a stop "too close to brake"), so the controller can be told."""
-    from .controller import HoldAtStopLine, Release, SetSpeed, SetSpeedMode
+    from .controller import HoldAtStopLine, Release, SetJunctionRisk, SetSpeed, SetSpeedMode
 
     refused = []
     for cmd in commands:
@@ -253,6 +253,17 @@ def apply_commands(api: Any, commands: list) -> list[tuple[object, str]]:
                 api.vehicle.setSpeed(cmd.vehicle, cmd.speed_m_s)
             elif isinstance(cmd, SetSpeedMode):
                 api.vehicle.setSpeedMode(cmd.vehicle, int(cmd.mode))
+            elif isinstance(cmd, SetJunctionRisk):
+                t = api.vehicletype
+                t.setParameter(
+                    cmd.vtype, "junctionModel.jmIgnoreFoeProb", f"{cmd.ignore_foe_prob:g}"
+                )
+                t.setParameter(
+                    cmd.vtype,
+                    "junctionModel.jmIgnoreJunctionFoeProb",
+                    f"{cmd.ignore_junction_foe_prob:g}",
+                )
+                api.vehicle.setImpatience(cmd.vehicle, cmd.impatience)
             else:
                 raise TypeError(f"not a controller command: {cmd!r}")
         except TypeError:

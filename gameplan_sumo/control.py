@@ -50,8 +50,6 @@ class _Junction:
     #: Flowing vehicles currently slowed down to open a gap.
     slowed: set[str] = field(default_factory=set)
     last_progress_s: float = 0.0
-    #: (time, vehicle) of every release, for the drivers' sense of who went first.
-    releases: list[tuple[float, str]] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -68,6 +66,9 @@ class ControlSettings:
     yield_speed_factor: float = 0.5
     #: ...but never below this speed [m/s].
     min_yield_speed_m_s: float = 5.0
+    #: A vehicle merging into flowing traffic goes only when no conflicting flowing vehicle
+    #: would reach the junction within this time [s].
+    merge_gap_s: float = 3.0
 
 
 class TurnController:
@@ -94,6 +95,8 @@ class TurnController:
         self._via = {
             link.via_lane: (jid, link.index) for jid, j in junctions.items() for link in j.links
         }
+        #: Every incoming lane of a controlled junction (where drivers meet the controller).
+        self.controlled_lanes = frozenset(self._lane)
         self._next_auction = 0
         #: One dict per auction (the evaluation side adds valuations, welfare, outcomes).
         self.auction_log: list[dict[str, Any]] = []
@@ -112,9 +115,6 @@ class TurnController:
         """Active agents at ``jid`` that are being held."""
         j = self.junctions[jid]
         return [v for v in j.agents if v in j.held]
-
-    def released_since(self, jid: str, since_s: float) -> list[str]:
-        return [v for t, v in self.junctions[jid].releases if t >= since_s]
 
     def auction_of(self, jid: str) -> int:
         return self.junctions[jid].auction_id
@@ -163,12 +163,14 @@ class TurnController:
         # 1. vehicles that left the junction
         for v in [v for v in j.released if v not in present]:
             del j.released[v]
+            j.zone_entry_s.pop(v, None)
             j.last_progress_s = now
             if v in in_network:
                 cmds.append(SetSpeedMode(v, SpeedMode.default()))
             self.defected.discard(v)
         for v in [v for v in j.held if v not in present]:
             j.held.discard(v)  # left without a release: teleported or removed
+            j.zone_entry_s.pop(v, None)
         # 2. vehicles on the junction that nobody released (flowing traffic, failed holds)
         for i in inside:
             v = snap.ids[i]
@@ -203,7 +205,7 @@ class TurnController:
             if agents:
                 self._auction(j, snap, leads, on_lanes, now)
         # 5. releases in turn order, slowing flowing traffic that must yield
-        cmds += self._release(j, snap, leads, now)
+        cmds += self._release(j, snap, leads, on_lanes, now)
         return cmds
 
     def _hold(self, model: JunctionModel, v: str, lane: str, next_edge: str) -> HoldAtStopLine:
@@ -258,20 +260,27 @@ class TurnController:
         return any(o is None or j.model.conflict(link, o) for o in others)
 
     def _release(
-        self, j: _Junction, snap: Snapshot, leads: dict[str, int], now: float
+        self,
+        j: _Junction,
+        snap: Snapshot,
+        leads: dict[str, int],
+        on_lanes: dict[str, list[int]],
+        now: float,
     ) -> list[Command]:
         s, cmds = self.settings, []
         if j.result is None:
             return cmds
         pending = [v for v in j.result.order if v in leads and v not in j.released]
         ahead: list[int | None] = []  # movements of agents ahead in the order still waiting
+        held_ahead: list[int | None] = []  # ...of those, the held (not flowing) ones
         for v in pending:
             i = leads[v]
             link = self._movement(j, snap, i)
             busy = list(j.released.values())
-            flowing = snap.lane[i] in j.model.flowing_lanes
-            if flowing:
-                must_yield = self._conflicts(j, link, busy)
+            if snap.lane[i] in j.model.flowing_lanes:
+                # flowing traffic behind a vehicle that has (or is about to have) the turn
+                # slows down to open the gap; it is never held
+                must_yield = self._conflicts(j, link, busy) or self._conflicts(j, link, held_ahead)
                 cmds += self._yield(j, v, snap.speed_m_s[i], must_yield)
                 ahead.append(link)
                 continue
@@ -279,10 +288,13 @@ class TurnController:
                 free = not self._conflicts(j, link, busy) and not self._conflicts(j, link, ahead)
             else:
                 free = not busy and not ahead
+            if free and not self._gap_is_open(j, snap, link, on_lanes):
+                free = False
             if free:
                 cmds += self._go(j, v, link, now, forced=False)
             else:
                 ahead.append(link)
+                held_ahead.append(link)
         waiting = [v for v in pending if v in j.held]
         if waiting and now - j.last_progress_s >= s.watchdog_s:
             v = waiting[0]
@@ -291,6 +303,22 @@ class TurnController:
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))
         return cmds
+
+    def _gap_is_open(
+        self, j: _Junction, snap: Snapshot, link: int | None, on_lanes: dict[str, list[int]]
+    ) -> bool:
+        """No vehicle on a conflicting flowing lane would reach the junction within
+        ``merge_gap_s`` of a release now (flowing traffic cannot be held, only slowed)."""
+        for lane in j.model.flowing_lanes:
+            length = self._lane[lane][1]
+            for i in on_lanes.get(lane, ()):
+                other = self._movement(j, snap, i)
+                if link is not None and other is not None and not j.model.conflict(link, other):
+                    continue
+                distance = length - snap.lane_pos_m[i]
+                if distance < self.settings.merge_gap_s * max(snap.speed_m_s[i], 0.1):
+                    return False
+        return True
 
     def _yield(self, j: _Junction, v: str, speed: float, must_yield: bool) -> list[Command]:
         s = self.settings
@@ -307,7 +335,6 @@ class TurnController:
     ) -> list[Command]:
         j.held.discard(v)
         j.released[v] = link
-        j.releases.append((now, v))
         j.last_progress_s = now
         self.bidder.on_release(v, j.result)
         self.release_log.append(

@@ -74,7 +74,20 @@ class SetSpeedMode:
     mode: SpeedMode
 
 
-Command = HoldAtStopLine | Release | SetSpeed | SetSpeedMode
+@dataclass(frozen=True)
+class SetJunctionRisk:
+    """Simulated-driver side only: a driver's junction-model risk taking, in its own vType
+    (``jmIgnoreFoeProb``, ``jmIgnoreJunctionFoeProb``) and its impatience. A controller
+    never sends this: it cannot change how a human drives."""
+
+    vehicle: str
+    vtype: str
+    ignore_foe_prob: float
+    ignore_junction_foe_prob: float
+    impatience: float
+
+
+Command = HoldAtStopLine | Release | SetSpeed | SetSpeedMode | SetJunctionRisk
 
 
 class Controller(Protocol):

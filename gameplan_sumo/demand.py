@@ -91,6 +91,11 @@ def plan_vehicles(scenario: Scenario, net: NetworkModel) -> list[PlannedVehicle]
     return vehicles
 
 
+def vtype_id(vehicle_id: str) -> str:
+    """Every vehicle has a vType of its own, holding its driver's style."""
+    return f"t_{vehicle_id}"
+
+
 def write_routes(vehicles: list[PlannedVehicle], path: Path) -> None:
     """SUMO routes file: one vType per vehicle (its driver's style), then the vehicles."""
     lines = [
@@ -100,10 +105,12 @@ def write_routes(vehicles: list[PlannedVehicle], path: Path) -> None:
     ]
     for v in vehicles:
         attrs = " ".join(f'{k}="{val:g}"' for k, val in v.driver.vtype_params.items())
-        lines.append(f'    <vType id="t_{v.id}" speedDev="0" color="{v.driver.color}" {attrs}/>')
+        lines.append(
+            f'    <vType id="{vtype_id(v.id)}" speedDev="0" color="{v.driver.color}" {attrs}/>'
+        )
     for v in vehicles:
         lines.append(
-            f'    <vehicle id="{v.id}" type="t_{v.id}" depart="{v.depart_s:.2f}" departLane="best" '
+            f'    <vehicle id="{v.id}" type="{vtype_id(v.id)}" depart="{v.depart_s:.2f}" departLane="best" '
             f'departSpeed="max" departPos="base"><route edges={quoteattr(" ".join(v.route))}/></vehicle>'
         )
     lines.append("</routes>")

@@ -1,15 +1,21 @@
-"""The simulated humans' side of a controlled junction: who complies and who breaks form.
+"""The simulated humans' side of controlled junctions: who complies and who breaks form.
 
-This module knows the hidden valuations; the controller never sees it. The defection
-model (``docs/experiment-design.md``): while held as an active agent, driver i *envies*
-when a driver with a lower true valuation was given an earlier turn (released at the same
-junction while i waited, or ahead of i in the announced order). An envious driver breaks
-form with probability rate per second
+This module knows the hidden valuations; the controller never sees it.
 
-    lambda_i = base_rate_per_s * v_i * (1 + waited_s / wait_scale_s),
+- **Complying** (both compliance modes): a driver who reaches a controlled junction follows
+  the controller: it waits when held, goes when released, and takes no junction-model
+  gambles there (its ``jmIgnoreFoeProb``, ``jmIgnoreJunctionFoeProb`` and impatience are set
+  to 0 from the moment it is seen on a controlled approach). Under full compliance every
+  collision is therefore a controller failure.
+- **Breaking form** (``compliance: incentive``, ``docs/experiment-design.md``): while held as
+  an active agent, driver i *envies* when a driver with a lower true valuation was given an
+  earlier turn (ranked ahead of i in an auction i took part in while waiting). An envious
+  driver breaks form with probability rate per second
 
-and then drives through ignoring the hold and the right of way (speed mode 55); whether
-that ends in a collision is for SUMO's physics and collision check to decide.
+      lambda_i = base_rate_per_s * v_i * (1 + waited_s / wait_scale_s)
+
+  and then drives through ignoring the hold and the right of way (speed mode 55); whether
+  that ends in a collision is for SUMO's physics and collision check to decide.
 """
 
 from __future__ import annotations
@@ -20,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from .controller import Command, Release, SetSpeedMode, SpeedMode
+from .controller import Command, Release, SetJunctionRisk, SetSpeedMode, SpeedMode
+from .demand import vtype_id
 from .observation import Snapshot
 
 
@@ -35,19 +42,40 @@ class IncentiveSettings:
 
 
 @dataclass
-class EnviousDrivers:
-    """Decides, every step, which held drivers break form."""
+class Drivers:
+    """The drivers of a controlled run. ``defect=False``: full compliance."""
 
     valuations: dict[str, float]
     settings: IncentiveSettings
     rng: np.random.Generator
     step_length_s: float
+    defect: bool = True
     #: vehicle -> time it became a held active agent
     waiting_since: dict[str, float] = field(default_factory=dict)
+    #: vehicle -> vehicles ranked ahead of it while it waited
+    ranked_ahead: dict[str, set[str]] = field(default_factory=dict)
+    complying: set[str] = field(default_factory=set)
     #: One dict per defection: time, vehicle, junction, auction, envied vehicle, waited time.
     log: list[dict[str, Any]] = field(default_factory=list)
 
     def step(self, snap: Snapshot, controller: Any) -> list[Command]:
+        cmds = self._comply(snap, controller)
+        if self.defect:
+            cmds += self._defect(snap, controller)
+        return cmds
+
+    def _comply(self, snap: Snapshot, controller: Any) -> list[Command]:
+        cmds: list[Command] = []
+        lanes = controller.controlled_lanes
+        for v, lane in zip(snap.ids, snap.lane, strict=True):
+            if lane in lanes and v not in self.complying and v in self.valuations:
+                self.complying.add(v)
+                cmds.append(SetJunctionRisk(v, vtype_id(v), 0.0, 0.0, 0.0))
+        if len(self.complying) > 4 * max(len(snap.ids), 64):  # forget vehicles that left
+            self.complying &= set(snap.ids)
+        return cmds
+
+    def _defect(self, snap: Snapshot, controller: Any) -> list[Command]:
         now, cmds = snap.time_s, []
         index = {v: i for i, v in enumerate(snap.ids)}
         held_now = set()
@@ -56,41 +84,43 @@ class EnviousDrivers:
             for v in controller.held_agents(jid):
                 held_now.add(v)
                 since = self.waiting_since.setdefault(v, now)
+                ahead = self.ranked_ahead.setdefault(v, set())
+                if v in order:
+                    ahead.update(order[: order.index(v)])
                 vi = self.valuations.get(v)
                 if vi is None:
                     continue  # not one of our drivers (e.g. a vehicle from an extra route file)
-                earlier = controller.released_since(jid, since)
-                if v in order:
-                    earlier += list(order[: order.index(v)])
-                envied = [u for u in earlier if self.valuations.get(u, math.inf) < vi]
+                envied = sorted(u for u in ahead if self.valuations.get(u, math.inf) < vi)
                 if not envied:
                     continue
                 waited = now - since
                 rate = (
                     self.settings.base_rate_per_s * vi * (1.0 + waited / self.settings.wait_scale_s)
                 )
-                if self.rng.random() < 1.0 - math.exp(-rate * self.step_length_s):
-                    i = index.get(v)
-                    link = None
-                    if i is not None:
-                        model = controller.junctions[jid].model
-                        found = model.link_for(
-                            snap.lane[i], snap.next_edge[i] if snap.next_edge else ""
-                        )
-                        link = found.index if found else None
-                    controller.note_defection(v, jid, link)
-                    self.log.append(
-                        {
-                            "time_s": now,
-                            "vehicle": v,
-                            "junction": jid,
-                            "auction_id": controller.auction_of(jid),
-                            "envied": envied[0],
-                            "waited_s": round(waited, 3),
-                            "valuation": vi,
-                        }
+                if self.rng.random() >= 1.0 - math.exp(-rate * self.step_length_s):
+                    continue
+                i = index.get(v)
+                link = None
+                if i is not None:
+                    model = controller.junctions[jid].model
+                    found = model.link_for(
+                        snap.lane[i], snap.next_edge[i] if snap.next_edge else ""
                     )
-                    cmds += [Release(v), SetSpeedMode(v, SpeedMode.defector())]
+                    link = found.index if found else None
+                controller.note_defection(v, jid, link)
+                self.log.append(
+                    {
+                        "time_s": now,
+                        "vehicle": v,
+                        "junction": jid,
+                        "auction_id": controller.auction_of(jid),
+                        "envied": envied[0],
+                        "waited_s": round(waited, 3),
+                        "valuation": vi,
+                    }
+                )
+                cmds += [Release(v), SetSpeedMode(v, SpeedMode.defector())]
         for v in [v for v in self.waiting_since if v not in held_now]:
             del self.waiting_since[v]
+            self.ranked_ahead.pop(v, None)
         return cmds

@@ -28,7 +28,7 @@ from .backend import SumoStartError, apply_commands, make_backend
 from .controller import Controller
 from .deadlock import DeadlockDetector
 from .demand import PlannedVehicle, ground_truth_frame, plan_vehicles, write_routes
-from .humans import EnviousDrivers, IncentiveSettings
+from .humans import Drivers, IncentiveSettings
 from .junctions import NetworkModel, load_network_model
 from .metrics import (
     junction_crossings,
@@ -258,7 +258,7 @@ class RunState:
     detector: DeadlockDetector
     sim_end_s: float
     controller: Any = None
-    drivers: EnviousDrivers | None = None
+    drivers: Drivers | None = None
     refused_commands: int = 0
 
 
@@ -276,13 +276,13 @@ def _simulate(
     context = StrategyContext(prep.network, s, np.random.default_rng(control_seed))
     controller: Controller | None = strategy_factory(s.strategy)(context)
     drivers = None
-    if controller is not None and s.compliance == "incentive" and hasattr(controller, "turn_order"):
-        valuations = {v.id: v.driver.valuation for v in prep.vehicles}
-        drivers = EnviousDrivers(
-            valuations,
+    if controller is not None and hasattr(controller, "turn_order"):
+        drivers = Drivers(
+            {v.id: v.driver.valuation for v in prep.vehicles},
             IncentiveSettings(s.incentive.base_rate_per_s, s.incentive.wait_scale_s),
             np.random.default_rng(drivers_seed),
             s.step_length_s,
+            defect=s.compliance == "incentive",
         )
     detector = DeadlockDetector(
         prep.network.junctions,

@@ -104,6 +104,8 @@ class ControlConfig:
     yield_speed_factor: float = 0.5
     #: ...but not below this [m/s].
     min_yield_speed_m_s: float = 5.0
+    #: Merging into flowing traffic only when no conflicting vehicle is this close in time [s].
+    merge_gap_s: float = 3.0
     #: Economic auction: initial wallets drawn uniformly in [wallet_min, wallet_max] [credits].
     wallet_min: float = 50.0
     wallet_max: float = 150.0
@@ -420,6 +422,7 @@ def _check_values(s: Scenario) -> None:
     need(c.watchdog_s > 0, "control.watchdog_s", f"must be > 0, got {c.watchdog_s}")
     need(0 < c.yield_speed_factor <= 1, "control.yield_speed_factor", "must be in (0, 1]")
     need(c.min_yield_speed_m_s >= 0, "control.min_yield_speed_m_s", "must be >= 0")
+    need(c.merge_gap_s >= 0, "control.merge_gap_s", "must be >= 0")
     need(
         0 <= c.wallet_min <= c.wallet_max,
         "control.wallet_min",

@@ -67,6 +67,7 @@ def _turn_controller(ctx: StrategyContext, name: str, bidder: Any) -> Any:
         watchdog_s=s.control.watchdog_s,
         yield_speed_factor=s.control.yield_speed_factor,
         min_yield_speed_m_s=s.control.min_yield_speed_m_s,
+        merge_gap_s=s.control.merge_gap_s,
     )
     return TurnController(ctx.network.junctions, bidder, name, settings, ctx.rng)
 

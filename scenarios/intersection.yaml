@@ -4,7 +4,9 @@ schema_version: 1
 name: intersection
 network: intersection          # or intersection_allway_stop, intersection_priority, a .net.xml path
 junctions: [C]
-strategy: sumo                 # SUMO's own right of way, no controller
+strategy: sumo                 # sumo (no controller) | gameplan | economic | fifo | random
+compliance: full               # full | incentive (envious drivers may break form)
+concurrent: true               # non-conflicting movements go together (false: one at a time)
 seed: 1
 duration_s: 3600               # demand period [s]
 drain_s: 600                   # extra time for the last vehicles to finish [s]

@@ -3,7 +3,9 @@ schema_version: 1
 name: merge
 network: merge
 junctions: [Z]
-strategy: sumo
+strategy: sumo                 # sumo (no controller) | gameplan | economic | fifo | random
+compliance: full               # full | incentive (envious drivers may break form)
+concurrent: true               # non-conflicting movements go together (false: one at a time)
 seed: 1
 duration_s: 3600
 drain_s: 600

@@ -58,12 +58,12 @@ def snap(t, vehicles):
     )
 
 
-def controller(concurrent=True, bidder=None, junction=JUNCTION):
+def controller(concurrent=True, bidder=None, junction=JUNCTION, merge_gap_s=3.0):
     return TurnController(
         {"C": junction},
         bidder or FifoBids(),
         "fifo",
-        ControlSettings(concurrent=concurrent),
+        ControlSettings(concurrent=concurrent, merge_gap_s=merge_gap_s),
         np.random.default_rng(0),
     )
 
@@ -162,7 +162,7 @@ def test_flowing_lanes_are_slowed_never_held():
         FOES,
         flowing_lanes=frozenset({"N2C_0"}),
     )
-    ctl = controller(junction=j, bidder=FixedBids({"ramp": 5.0, "main": 1.0}))
+    ctl = controller(junction=j, bidder=FixedBids({"ramp": 5.0, "main": 1.0}), merge_gap_s=1.0)
     ctl.junctions["C"].released["x"] = 2  # a conflicting movement (S->N) is busy for now
     cmds = ctl.decide(
         snap(0, [("x", ":C_2_0", 1, 5), ("ramp", "W2C_0", 99, 0), ("main", "N2C_0", 60, 20)])
@@ -188,3 +188,23 @@ def test_economic_payments_come_out_of_the_wallet():
     bidder.on_release("a", result)
     assert bidder.wallets["a"] == pytest.approx(100 - float(result.payments[0]))
     assert bidder.paid["a"] == pytest.approx(10.0 * 0.5)  # b's bid x (alpha_1 - alpha_2)
+
+
+def test_merging_waits_for_a_gap_in_flowing_traffic():
+    j = JunctionModel(
+        "C",
+        "zipper",
+        JUNCTION.incoming_lanes,
+        JUNCTION.incoming_lane_length_m,
+        JUNCTION.outgoing_edges,
+        LINKS,
+        FOES,
+        flowing_lanes=frozenset({"N2C_0"}),
+    )
+    ctl = controller(junction=j, bidder=FixedBids({"ramp": 5.0, "main": 1.0}), merge_gap_s=3.0)
+    # main is 30 m away at 20 m/s: 1.5 s from the junction, so the ramp must not go yet,
+    # though it is first in the order; main slows down to open the gap
+    cmds = ctl.decide(snap(0, [("ramp", "W2C_0", 99, 0), ("main", "N2C_0", 70, 20)]))
+    assert released(cmds) == [] and SetSpeed("main", 10.0) in cmds
+    cmds = ctl.decide(snap(1, [("ramp", "W2C_0", 99, 0), ("main", "N2C_0", 72, 5)]))
+    assert released(cmds) == ["ramp"], "5.6 s away now: the gap is open"
