@@ -44,6 +44,8 @@ class _Junction:
     #: Released (or otherwise entered) vehicles not yet off the junction -> their link index.
     released: dict[str, int | None] = field(default_factory=dict)
     zone_entry_s: dict[str, float] = field(default_factory=dict)
+    #: When each vehicle first became an active agent (lead inside the zone) [s].
+    active_since: dict[str, float] = field(default_factory=dict)
     agents: frozenset[str] = frozenset()
     result: AuctionResult | None = None
     auction_id: int = -1
@@ -102,6 +104,9 @@ class TurnController:
         self.auction_log: list[dict[str, Any]] = []
         #: One dict per release: auction, vehicle, time, forced by the watchdog or not.
         self.release_log: list[dict[str, Any]] = []
+        #: One dict per vehicle entering a junction: when it became active, when it went,
+        #: and how (released, forced by the watchdog, defected, unheld flowing traffic).
+        self.crossing_log: list[dict[str, Any]] = []
         self.defected: set[str] = set()
 
     # -- what drivers are told ----------------------------------------------------------
@@ -112,20 +117,33 @@ class TurnController:
         return tuple(v for v in j.result.order if v not in j.released) if j.result else ()
 
     def held_agents(self, jid: str) -> list[str]:
-        """Active agents at ``jid`` that are being held."""
+        """Active agents at ``jid`` that are being held, sorted (set order varies between
+        processes; anything drawing random numbers per agent must see a fixed order)."""
         j = self.junctions[jid]
-        return [v for v in j.agents if v in j.held]
+        return sorted(v for v in j.agents if v in j.held)
 
     def auction_of(self, jid: str) -> int:
         return self.junctions[jid].auction_id
 
-    def note_defection(self, vehicle: str, jid: str, link: int | None) -> None:
+    def note_defection(self, vehicle: str, jid: str, link: int | None, now_s: float) -> None:
         """A driver broke form: it is no longer held, and blocks conflicting movements
         until it has left the junction."""
         j = self.junctions[jid]
         j.held.discard(vehicle)
         j.released[vehicle] = link
         self.defected.add(vehicle)
+        self._log_crossing(j, vehicle, now_s, "defected")
+
+    def _log_crossing(self, j: _Junction, v: str, now: float, how: str) -> None:
+        self.crossing_log.append(
+            {
+                "junction": j.model.id,
+                "vehicle": v,
+                "how": how,
+                "go_s": now,
+                "active_s": j.active_since.get(v, now),
+            }
+        )
 
     # -- the step --------------------------------------------------------------------------
 
@@ -164,6 +182,7 @@ class TurnController:
         for v in [v for v in j.released if v not in present]:
             del j.released[v]
             j.zone_entry_s.pop(v, None)
+            j.active_since.pop(v, None)
             j.last_progress_s = now
             if v in in_network:
                 cmds.append(SetSpeedMode(v, SpeedMode.default()))
@@ -171,6 +190,7 @@ class TurnController:
         for v in [v for v in j.held if v not in present]:
             j.held.discard(v)  # left without a release: teleported or removed
             j.zone_entry_s.pop(v, None)
+            j.active_since.pop(v, None)
         # 2. vehicles on the junction that nobody released (flowing traffic, failed holds)
         for i in inside:
             v = snap.ids[i]
@@ -178,6 +198,7 @@ class TurnController:
                 j.held.discard(v)
                 j.released[v] = self._via.get(snap.lane[i], (None, None))[1]
                 j.last_progress_s = now
+                self._log_crossing(j, v, now, "unheld")
         # 3. holds, zone entries, active agents
         leads: dict[str, int] = {}
         for lane, idx in on_lanes.items():
@@ -198,6 +219,7 @@ class TurnController:
             v = snap.ids[lead]
             if v not in j.released and length - snap.lane_pos_m[lead] <= s.zone_length_m:
                 leads[v] = lead
+                j.active_since.setdefault(v, now)
         # 4. a new auction when the set of active agents changes
         agents = frozenset(leads)
         if agents != j.agents:
@@ -336,6 +358,7 @@ class TurnController:
         j.held.discard(v)
         j.released[v] = link
         j.last_progress_s = now
+        self._log_crossing(j, v, now, "forced" if forced else "released")
         self.bidder.on_release(v, j.result)
         self.release_log.append(
             {

@@ -107,7 +107,7 @@ class Drivers:
                         snap.lane[i], snap.next_edge[i] if snap.next_edge else ""
                     )
                     link = found.index if found else None
-                controller.note_defection(v, jid, link)
+                controller.note_defection(v, jid, link, now)
                 self.log.append(
                     {
                         "time_s": now,

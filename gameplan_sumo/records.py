@@ -98,7 +98,24 @@ def auction_records(
     return log[COLUMNS]
 
 
-def auction_metrics(auctions: pd.DataFrame, state: Any, collisions: int) -> dict[str, Any]:
+def time_welfare(
+    crossings: list[dict[str, Any]], valuations: dict[str, float], turn_time_s: float = 1.0
+) -> float | None:
+    """Mean over vehicles of v_i / t_i, the paper's time reward weighted by the hidden
+    valuation: t_i is the time from becoming an active agent until entering the junction,
+    plus ``turn_time_s``. The same vehicles for the same seed whatever the strategy, so it
+    compares strategies on the same runs (per-auction welfare does not: auctions differ)."""
+    values = [
+        valuations[c["vehicle"]] / (c["go_s"] - c["active_s"] + turn_time_s)
+        for c in crossings
+        if c["vehicle"] in valuations and c["how"] != "unheld"
+    ]
+    return round(float(np.mean(values)), 6) if values else None
+
+
+def auction_metrics(
+    auctions: pd.DataFrame, state: Any, collisions: int, valuations: dict[str, float]
+) -> dict[str, Any]:
     """Run-level figures of a controlled run, for summary.json."""
     n = len(auctions)
     drivers = state.drivers
@@ -109,6 +126,7 @@ def auction_metrics(auctions: pd.DataFrame, state: Any, collisions: int) -> dict
         "forced_releases": int(auctions["forced_releases"].sum()) if n else 0,
         "refused_commands": state.refused_commands,
         "mean_welfare": round(float(auctions["welfare"].mean()), 6) if n else None,
+        "time_welfare": time_welfare(state.controller.crossing_log, valuations),
         # welfare / the welfare of ordering by true valuation, over auctions of >= 2 agents
         "contested_auctions": len(contested),
         "welfare_efficiency": round(float(contested["welfare_efficiency"].mean()), 6)

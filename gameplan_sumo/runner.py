@@ -398,7 +398,8 @@ def _summarise(
         tmp = out_dir / f".{AUCTIONS}.tmp"
         auctions.to_parquet(tmp, index=False)
         os.replace(tmp, out_dir / AUCTIONS)
-        summary.update(auction_metrics(auctions, state, len(pairs)))
+        valuations = dict(zip(truth["vehicle_id"], truth["valuation"], strict=True))
+        summary.update(auction_metrics(auctions, state, len(pairs), valuations))
     return summary
 
 

@@ -208,3 +208,20 @@ def test_merging_waits_for_a_gap_in_flowing_traffic():
     assert released(cmds) == [] and SetSpeed("main", 10.0) in cmds
     cmds = ctl.decide(snap(1, [("ramp", "W2C_0", 99, 0), ("main", "N2C_0", 72, 5)]))
     assert released(cmds) == ["ramp"], "5.6 s away now: the gap is open"
+
+
+def test_time_welfare_rewards_short_waits_of_impatient_drivers():
+    from gameplan_sumo.records import time_welfare
+
+    vals = {"hi": 0.9, "lo": 0.1}
+    hi_first = [
+        {"vehicle": "hi", "how": "released", "active_s": 0, "go_s": 0},
+        {"vehicle": "lo", "how": "released", "active_s": 0, "go_s": 4},
+    ]
+    lo_first = [
+        {"vehicle": "lo", "how": "released", "active_s": 0, "go_s": 0},
+        {"vehicle": "hi", "how": "released", "active_s": 0, "go_s": 4},
+    ]
+    assert time_welfare(hi_first, vals) == pytest.approx((0.9 / 1 + 0.1 / 5) / 2)
+    assert time_welfare(hi_first, vals) > time_welfare(lo_first, vals)
+    assert time_welfare([{"vehicle": "x", "how": "unheld", "active_s": 0, "go_s": 0}], vals) is None

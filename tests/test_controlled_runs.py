@@ -55,3 +55,41 @@ def test_strict_mode_costs_time(simulate):
     strict, _ = simulate("intersection", *common, "concurrent=false")
     assert strict["collisions"] == concurrent["collisions"] == 0
     assert strict["mean_time_loss_s"] > concurrent["mean_time_loss_s"]
+
+
+def test_controlled_incentive_run_is_reproducible_across_processes(tmp_path):
+    """Same seed, same summary, whatever Python's per-process hash seed (set order)."""
+    import json
+    import subprocess
+    import sys
+
+    summaries = []
+    for hash_seed in ("1", "2"):
+        out = tmp_path / f"h{hash_seed}"
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "gameplan_sumo.cli",
+                "run",
+                "intersection",
+                "--quiet",
+                "--strategy",
+                "random",
+                "--set",
+                "compliance=incentive",
+                "--set",
+                "duration_s=600",
+                "--set",
+                "incentive.base_rate_per_s=0.5",
+                "--out",
+                str(out),
+            ],
+            check=True,
+            env={**__import__("os").environ, "PYTHONHASHSEED": hash_seed},
+            capture_output=True,
+        )
+        s = json.loads((out / "summary.json").read_text())
+        summaries.append({k: v for k, v in s.items() if k != "wall_s"})
+    assert summaries[0]["defections"] > 0
+    assert summaries[0] == summaries[1]

@@ -7,7 +7,8 @@ Parts (each a grid of runs on a local process pool, one simulation per process):
   vehicles (30 episodes a run) and 1 h of flow;
 - ``delay``: the crossing's flow, full compliance: ``sumo`` vs ``gameplan`` concurrent and strict.
 
-Writes ``runs.csv`` and ``tables.md`` (mean ± 95 % t-interval across seeds) into --out.
+Writes, per part, ``<part>.csv`` (one row per run) and ``<part>.md`` (mean ± 95 % t-interval
+across seeds) into --out, so parts can be re-measured one at a time.
 
     python tools/study_auctions.py --seeds 10 --out docs/results/auctions
 """
@@ -47,6 +48,7 @@ KEEP = (
     "forced_releases",
     "mean_welfare",
     "welfare_efficiency",
+    "time_welfare",
     "episode_collision_rate",
     "episode_deadlock_rate",
     "collisions_per_100_auctions",
@@ -133,71 +135,77 @@ def main() -> int:
     with ProcessPoolExecutor(args.workers, mp_context=ctx) as pool:
         df = pd.DataFrame(list(pool.map(one_run, jobs, chunksize=1)))
     args.out.mkdir(parents=True, exist_ok=True)
-    df.to_csv(args.out / "runs.csv", index=False)
     how = (
         f"Measured with `{shlex.join(['python', *sys.argv])}`; SUMO {sumo_version()} (PyPI wheels), "
         f"libsumo, step {df['step_length_s'].iloc[0]} s, bundled scenarios at their defaults "
         "(33 % aggressive, moderate flows) plus the overrides named. Mean ± 95 % t-interval "
         "across seeds; collisions are unique pairs from SUMO's collision check."
     )
-    lines = ["# Auction strategies vs SUMO's own right of way", "", how, ""]
-    if "compliance" in args.parts:
-        d = df[df["part"] == "compliance"].assign(cell=lambda x: x["case"] + " / " + x["strategy"])
-        lines += [f"## Full compliance, 1 h of flow, seeds 1-{args.compliance_seeds}", ""]
-        lines += table(
-            d,
-            "cell",
-            {
-                "collisions": "collisions",
-                "deadlocks_unresolved": "unresolved deadlocks",
-                "deadlocks": "deadlocks",
-                "forced_releases": "watchdog releases",
-                "mean_time_loss_s": "mean time loss [s]",
-            },
-        )
-        lines.append("")
-    if "incentive" in args.parts:
-        d = df[df["part"] == "incentive"]
-        lines += [f"## Crossing, 33 % aggressive, envious drivers, seeds 1-{args.seeds}", ""]
-        for case, g in d.groupby("case", sort=False):
-            episode = case.startswith("episode")
-            cols = (
-                {
-                    "episode_collision_rate": "episodes with a collision",
-                    "episode_deadlock_rate": "episodes with a deadlock",
-                }
-                if episode
-                else {}
-            )
-            cols.update(
-                {
-                    "collisions_per_1000_veh": "collisions /1000 veh",
-                    "collisions_per_100_auctions": "collisions /100 auctions",
-                    "deadlocks": "deadlocks",
-                    "defections": "defections",
-                    "welfare_efficiency": "welfare efficiency",
-                    "mean_welfare": "mean welfare",
-                    "mean_time_loss_s": "mean time loss [s]",
-                }
-            )
-            lines += [f"### {case}", ""] + table(g, "strategy", cols, 3) + [""]
-    if "delay" in args.parts:
-        d = df[df["part"] == "delay"]
-        lines += [f"## Delay: crossing flow, full compliance, seeds 1-{args.seeds}", ""]
-        lines += table(
-            d,
-            "case",
-            {
-                "mean_time_loss_s": "mean time loss [s]",
-                "p95_time_loss_s": "p95 time loss [s]",
-                "vehicles_arrived": "vehicles arrived",
-                "collisions": "collisions",
-            },
-        )
-        lines.append("")
-    (args.out / "tables.md").write_text("\n".join(lines), encoding="utf-8")
-    print("\n".join(lines))
+    for part in args.parts:
+        d = df[df["part"] == part]
+        d.to_csv(args.out / f"{part}.csv", index=False)
+        lines = REPORTS[part](d, args) + ["", how, ""]
+        (args.out / f"{part}.md").write_text("\n".join(lines), encoding="utf-8")
+        print("\n".join(lines))
     return 0
+
+
+def report_compliance(d: pd.DataFrame, args: argparse.Namespace) -> list[str]:
+    d = d.assign(cell=d["case"] + " / " + d["strategy"])
+    return [f"## Full compliance, 1 h of flow, seeds 1-{args.compliance_seeds}", ""] + table(
+        d,
+        "cell",
+        {
+            "collisions": "collisions",
+            "deadlocks_unresolved": "unresolved deadlocks",
+            "deadlocks": "deadlocks",
+            "forced_releases": "watchdog releases",
+            "mean_time_loss_s": "mean time loss [s]",
+        },
+    )
+
+
+def report_incentive(d: pd.DataFrame, args: argparse.Namespace) -> list[str]:
+    lines = [f"## Crossing, 33 % aggressive, envious drivers, seeds 1-{args.seeds}", ""]
+    for case, g in d.groupby("case", sort=False):
+        cols = (
+            {
+                "episode_collision_rate": "episodes with a collision",
+                "episode_deadlock_rate": "episodes with a deadlock",
+            }
+            if case.startswith("episode")
+            else {}
+        )
+        cols.update(
+            {
+                "collisions_per_1000_veh": "collisions /1000 veh",
+                "collisions_per_100_auctions": "collisions /100 auctions",
+                "deadlocks": "deadlocks",
+                "defections": "defections",
+                "time_welfare": "welfare (v/t per vehicle)",
+                "welfare_efficiency": "welfare efficiency",
+                "mean_welfare": "welfare per auction",
+                "mean_time_loss_s": "mean time loss [s]",
+            }
+        )
+        lines += [f"### {case}", ""] + table(g, "strategy", cols, 3) + [""]
+    return lines
+
+
+def report_delay(d: pd.DataFrame, args: argparse.Namespace) -> list[str]:
+    return [f"## Delay: crossing flow, full compliance, seeds 1-{args.seeds}", ""] + table(
+        d,
+        "case",
+        {
+            "mean_time_loss_s": "mean time loss [s]",
+            "p95_time_loss_s": "p95 time loss [s]",
+            "vehicles_arrived": "vehicles arrived",
+            "collisions": "collisions",
+        },
+    )
+
+
+REPORTS = {"compliance": report_compliance, "incentive": report_incentive, "delay": report_delay}
 
 
 if __name__ == "__main__":
