@@ -33,6 +33,7 @@ from .bidding import Bidder
 from .controller import Command, HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
 from .junctions import JunctionModel, internal_lane_junction
 from .observation import Snapshot
+from .scenario import ControlConfig
 
 
 @dataclass
@@ -54,25 +55,6 @@ class _Junction:
     last_progress_s: float = 0.0
 
 
-@dataclass(frozen=True)
-class ControlSettings:
-    """Controller parameters (scenario keys ``concurrent`` and ``control.*``)."""
-
-    concurrent: bool = True
-    zone_length_m: float = 50.0
-    #: Stop this far before the end of the incoming lane [m].
-    stop_before_end_m: float = 1.0
-    #: Release the first agent when nothing moved at a junction for this long [s].
-    watchdog_s: float = 20.0
-    #: A flowing vehicle that must yield is slowed to this share of its speed...
-    yield_speed_factor: float = 0.5
-    #: ...but never below this speed [m/s].
-    min_yield_speed_m_s: float = 5.0
-    #: A vehicle merging into flowing traffic goes only when no conflicting flowing vehicle
-    #: would reach the junction within this time [s].
-    merge_gap_s: float = 3.0
-
-
 class TurnController:
     """Runs the auctions of every controlled junction and enforces the turn orders."""
 
@@ -81,12 +63,14 @@ class TurnController:
         junctions: dict[str, JunctionModel],
         bidder: Bidder,
         strategy: str,
-        settings: ControlSettings,
+        settings: ControlConfig,
+        concurrent: bool,
         rng: np.random.Generator,
     ) -> None:
         self.bidder = bidder
         self.strategy = strategy
         self.settings = settings
+        self.concurrent = concurrent
         self.rng = rng
         self.junctions = {jid: _Junction(j) for jid, j in junctions.items()}
         self._lane = {
@@ -263,7 +247,7 @@ class TurnController:
                 "junction": j.model.id,
                 "time_s": now,
                 "strategy": self.strategy,
-                "concurrent": self.settings.concurrent,
+                "concurrent": self.concurrent,
                 "order": list(j.result.order),
                 "bids": j.result.bids.tolist(),
                 "slot_quality": j.result.slot_quality.tolist(),
@@ -306,7 +290,7 @@ class TurnController:
                 cmds += self._yield(j, v, snap.speed_m_s[i], must_yield)
                 ahead.append(link)
                 continue
-            if s.concurrent:
+            if self.concurrent:
                 free = not self._conflicts(j, link, busy) and not self._conflicts(j, link, ahead)
             else:
                 free = not busy and not ahead

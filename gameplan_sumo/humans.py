@@ -29,16 +29,7 @@ import numpy as np
 from .controller import Command, Release, SetJunctionRisk, SetSpeedMode, SpeedMode
 from .demand import vtype_id
 from .observation import Snapshot
-
-
-@dataclass(frozen=True)
-class IncentiveSettings:
-    """Parameters of the defection model (scenario section ``incentive``)."""
-
-    #: Defection rate of an envious driver with v = 1 who has just stopped [1/s].
-    base_rate_per_s: float = 0.05
-    #: The rate grows by base_rate each time the driver has waited this long [s].
-    wait_scale_s: float = 10.0
+from .scenario import IncentiveConfig
 
 
 @dataclass
@@ -46,7 +37,7 @@ class Drivers:
     """The drivers of a controlled run. ``defect=False``: full compliance."""
 
     valuations: dict[str, float]
-    settings: IncentiveSettings
+    settings: IncentiveConfig
     rng: np.random.Generator
     step_length_s: float
     defect: bool = True

@@ -28,7 +28,7 @@ from .backend import SumoStartError, apply_commands, make_backend
 from .controller import Controller
 from .deadlock import DeadlockDetector
 from .demand import PlannedVehicle, ground_truth_frame, plan_vehicles, write_routes
-from .humans import Drivers, IncentiveSettings
+from .humans import Drivers
 from .junctions import NetworkModel, load_network_model
 from .metrics import (
     junction_crossings,
@@ -279,7 +279,7 @@ def _simulate(
     if controller is not None and hasattr(controller, "turn_order"):
         drivers = Drivers(
             {v.id: v.driver.valuation for v in prep.vehicles},
-            IncentiveSettings(s.incentive.base_rate_per_s, s.incentive.wait_scale_s),
+            s.incentive,
             np.random.default_rng(drivers_seed),
             s.step_length_s,
             defect=s.compliance == "incentive",

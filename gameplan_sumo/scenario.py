@@ -98,6 +98,8 @@ class ControlConfig:
 
     #: Lead vehicles this close to the stop line are active agents [m].
     zone_length_m: float = 50.0
+    #: Hold vehicles this far before the end of their incoming lane [m].
+    stop_before_end_m: float = 1.0
     #: Release the first waiting agent when nothing moved at a junction for this long [s].
     watchdog_s: float = 20.0
     #: Flowing traffic (ring, main road) that must yield slows to this share of its speed...
@@ -419,6 +421,7 @@ def _check_values(s: Scenario) -> None:
             )
     c = s.control
     need(c.zone_length_m > 0, "control.zone_length_m", f"must be > 0, got {c.zone_length_m}")
+    need(c.stop_before_end_m >= 0, "control.stop_before_end_m", "must be >= 0")
     need(c.watchdog_s > 0, "control.watchdog_s", f"must be > 0, got {c.watchdog_s}")
     need(0 < c.yield_speed_factor <= 1, "control.yield_speed_factor", "must be in (0, 1]")
     need(c.min_yield_speed_m_s >= 0, "control.min_yield_speed_m_s", "must be >= 0")

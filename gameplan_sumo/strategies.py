@@ -58,18 +58,10 @@ def _native_right_of_way(_ctx: StrategyContext) -> None:
 
 
 def _turn_controller(ctx: StrategyContext, name: str, bidder: Any) -> Any:
-    from .control import ControlSettings, TurnController
+    from .control import TurnController
 
     s = ctx.scenario
-    settings = ControlSettings(
-        concurrent=s.concurrent,
-        zone_length_m=s.control.zone_length_m,
-        watchdog_s=s.control.watchdog_s,
-        yield_speed_factor=s.control.yield_speed_factor,
-        min_yield_speed_m_s=s.control.min_yield_speed_m_s,
-        merge_gap_s=s.control.merge_gap_s,
-    )
-    return TurnController(ctx.network.junctions, bidder, name, settings, ctx.rng)
+    return TurnController(ctx.network.junctions, bidder, name, s.control, s.concurrent, ctx.rng)
 
 
 @register_strategy("gameplan")

@@ -7,10 +7,11 @@ import pytest
 
 from gameplan_sumo.auction import run_auction
 from gameplan_sumo.bidding import EconomicBids, FifoBids
-from gameplan_sumo.control import ControlSettings, TurnController
+from gameplan_sumo.control import TurnController
 from gameplan_sumo.controller import HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
 from gameplan_sumo.junctions import JunctionModel, Link
 from gameplan_sumo.observation import Snapshot
+from gameplan_sumo.scenario import ControlConfig
 
 # A crossing C: N->S (link 0) conflicts with W->E (link 1); S->N (link 2) conflicts with
 # W->E too but not with N->S.
@@ -63,7 +64,8 @@ def controller(concurrent=True, bidder=None, junction=JUNCTION, merge_gap_s=3.0)
         {"C": junction},
         bidder or FifoBids(),
         "fifo",
-        ControlSettings(concurrent=concurrent, merge_gap_s=merge_gap_s),
+        ControlConfig(merge_gap_s=merge_gap_s),
+        concurrent,
         np.random.default_rng(0),
     )
 
