@@ -42,11 +42,6 @@ class JunctionModel:
     #: main road): they yield by slowing down.
     flowing_lanes: frozenset[str] = frozenset()
 
-    @property
-    def internal_prefix(self) -> str:
-        """SUMO names the internal lanes of junction J ``:J_<n>_<lane>``."""
-        return f":{self.id}_"
-
     def link_for(self, lane: str, next_edge: str) -> Link | None:
         """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its
         lane if there is one, else the first link of its edge that leads there."""
