@@ -254,6 +254,44 @@ def profile_eval(
     click.echo(str(out_dir / "profile_eval.json"))
 
 
+@main.command()
+@click.argument("sweep_file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), required=True)
+@click.option("--workers", type=click.IntRange(min=1), help="Local processes [default: cores].")
+@click.option("--scheduler", metavar="tcp://HOST:PORT", help="Run on this Dask cluster instead.")
+@click.option("--resume", is_flag=True, help="Skip runs whose results are complete.")
+def sweep(
+    sweep_file: Path, out_dir: Path, workers: int | None, scheduler: str | None, resume: bool
+) -> None:
+    """Run every combination of SWEEP_FILE's axes and seeds; write OUT/runs.parquet.
+
+    Exit code 1 if any run failed (each failure is recorded with its error).
+    """
+    from tqdm import tqdm
+
+    from .sweep import dask_executor, load_sweep, local_executor, run_sweep
+
+    try:
+        spec = load_sweep(sweep_file)
+    except ScenarioError as exc:
+        _fail(str(exc))
+    factory = (
+        dask_executor(scheduler) if scheduler else local_executor(workers or os.cpu_count() or 1)
+    )
+    bar = tqdm(total=len(spec.runs), unit="run", disable=None)
+
+    def progress(done: int, failed: int, total: int) -> None:
+        bar.update(done - bar.n)
+        bar.set_postfix(failed=failed, left=total - done)
+
+    table = run_sweep(spec, out_dir, factory, resume=resume, progress=progress)
+    bar.close()
+    failed = int((table["status"] == "failed").sum())
+    click.echo(f"{len(table)} runs, {failed} failed: {out_dir / 'runs.parquet'}")
+    if failed:
+        sys.exit(EXIT_RUN_FAILED)
+
+
 @main.group()
 def networks() -> None:
     """Bundled networks (plain-XML sources built with netconvert)."""

@@ -223,7 +223,11 @@ def scenario_from_text(
         _check_values(scenario)
     except ScenarioError as exc:
         key = str(exc).split(":", 1)[0]
-        at = f" (line {lines[key]})" if key in lines else ""
+        overridden = {item.partition("=")[0].strip() for item in overrides}
+        if key in overridden:
+            at = " (set by an override)"
+        else:
+            at = f" (line {lines[key]})" if key in lines else ""
         raise ScenarioError(f"{where}{exc}{at}") from None
     return scenario
 

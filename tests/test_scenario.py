@@ -133,3 +133,9 @@ def test_bad_override_syntax():
 )
 def test_parse_speed(text, m_s):
     assert parse_speed(text) == pytest.approx(m_s, rel=1e-4)
+
+
+def test_an_overridden_key_is_blamed_on_the_override(scenario_file):
+    path = scenario_file(MINIMAL + "seed: 3\n")
+    with pytest.raises(ScenarioError, match=r"seed: must be >= 0, got -1 \(set by an override\)$"):
+        load_scenario(path, ["seed=-1"])

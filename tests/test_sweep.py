@@ -1,0 +1,158 @@
+"""Sweeps: expansion, resume, failures recorded, a dead worker retried, Dask = local pool."""
+
+from __future__ import annotations
+
+import json
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from gameplan_sumo.cli import main
+from gameplan_sumo.scenario import ScenarioError
+from gameplan_sumo.sweep import load_sweep, local_executor, run_key, run_sweep
+
+from .conftest import SCENARIOS
+
+HEAD = f"schema_version: 1\nbase: {SCENARIOS / 'merge.yaml'}\n"
+
+
+def sweep_file(tmp_path, text, name="sweep.yaml"):
+    path = tmp_path / name
+    path.write_text(HEAD + text)
+    return path
+
+
+def test_expansion_product_zip_exclude_and_stable_keys(tmp_path):
+    sw = load_sweep(
+        sweep_file(
+            tmp_path,
+            """
+axes:
+  strategy: [gameplan, fifo, sumo]
+  demand.mode: [flow, episode]
+  demand.episode_vehicles: [4, 8]
+zip: [[demand.mode, demand.episode_vehicles]]
+exclude: [{strategy: sumo, demand.mode: episode}]
+seeds: [3, 4]
+""",
+        )
+    )
+    combos = {
+        (r.params["strategy"], r.params["demand.mode"], r.params["demand.episode_vehicles"])
+        for r in sw.runs
+    }
+    assert (
+        len(combos) == 5
+        and ("sumo", "episode", 8) not in combos
+        and ("gameplan", "flow", 4) in combos
+    )
+    assert len(sw.runs) == 10 and {r.seed for r in sw.runs} == {3, 4}
+    assert len({r.key for r in sw.runs}) == 10
+    again = load_sweep(sweep_file(tmp_path, "axes: {strategy: [fifo]}\nseeds: [3]\n", "b.yaml"))
+    assert again.runs[0].key == run_key(again.base, {"strategy": "fifo"}, 3)
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("axes: {strategy: fifo}\n", "axes.strategy: give a non-empty list"),
+        (
+            "axes: {strategy: [fifo, telepathy]}\n",
+            "strategy=telepathy seed 1: .*strategy: unknown strategy",
+        ),
+        ("axes: {a: [1], b: [1, 2]}\nzip: [[a, b]]\n", "need lists of equal length"),
+        ("seeds: 0\n", "seeds: a count >= 1"),
+        ("colour: blue\n", "colour: unknown key"),
+    ],
+)
+def test_bad_sweeps_name_the_problem(tmp_path, text, words):
+    with pytest.raises(ScenarioError, match=words.replace("(", r"\(").replace("[", r"\[")):
+        load_sweep(sweep_file(tmp_path, text))
+
+
+SMALL = """set: {duration_s: 60, drain_s: 60}
+axes:
+  strategy: [fifo, sumo]
+seeds: 1
+"""
+
+
+@pytest.mark.sumo
+def test_resume_reruns_only_what_is_missing(tmp_path):
+    sw = load_sweep(sweep_file(tmp_path, SMALL))
+    out = tmp_path / "out"
+    first = run_sweep(sw, out, local_executor(2))
+    assert (first["status"] == "done").all() and len(first) == 2
+    kept, lost = (out / "runs" / r.key for r in sw.runs)
+    mtime = (kept / "summary.json").stat().st_mtime_ns
+    (lost / "summary.json").unlink()  # as if the run had been killed before it finished
+    second = run_sweep(sw, out, local_executor(2), resume=True)
+    assert (kept / "summary.json").stat().st_mtime_ns == mtime, "a complete run is not redone"
+    assert (lost / "summary.json").exists()
+    pd.testing.assert_frame_equal(first.drop(columns="wall_s"), second.drop(columns="wall_s"))
+    assert len(pd.read_parquet(out / "runs.parquet")) == 2, "nothing duplicated"
+
+
+@pytest.mark.sumo
+def test_a_failing_run_is_recorded_and_the_sweep_goes_on(tmp_path):
+    sw = load_sweep(
+        sweep_file(
+            tmp_path,
+            """set: {duration_s: 60, drain_s: 60}
+axes:
+  sumo.options.step-length: ["0.5", "not-a-number"]
+""",
+        )
+    )
+    result = CliRunner().invoke(
+        main, ["sweep", str(tmp_path / "sweep.yaml"), "--out", str(tmp_path / "o")]
+    )
+    assert result.exit_code == 1
+    table = pd.read_parquet(tmp_path / "o" / "runs.parquet")
+    assert sorted(table["status"]) == ["done", "failed"]
+    bad = table[table["status"] == "failed"].iloc[0]
+    assert "SumoStartError" in bad["error"] and "not-a-number" in bad["error"]
+    assert "error" in json.loads((tmp_path / "o" / "runs" / bad["key"] / "error.json").read_text())
+    assert len(sw.runs) == 2
+
+
+class DiesOnce(ProcessPoolExecutor):
+    """A pool whose first task's worker 'dies' (the future fails as a killed worker's does)."""
+
+    died: set[str] = set()
+
+    def submit(self, fn, /, *args, **kwargs):
+        spec = args[0]
+        if not DiesOnce.died:
+            DiesOnce.died.add(spec.key)
+            fut: Future = Future()
+            fut.set_exception(BrokenProcessPool("a worker was killed"))
+            return fut
+        return super().submit(fn, *args, **kwargs)
+
+
+@pytest.mark.sumo
+def test_a_run_whose_worker_died_is_retried(tmp_path):
+    import multiprocessing
+
+    sw = load_sweep(sweep_file(tmp_path, SMALL))
+    factory = lambda: DiesOnce(1, mp_context=multiprocessing.get_context("spawn"))  # noqa: E731
+    table = run_sweep(sw, tmp_path / "out", factory)
+    assert DiesOnce.died and (table["status"] == "done").all()
+
+
+@pytest.mark.sumo
+def test_dask_local_cluster_gives_the_same_results_as_the_local_pool(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from gameplan_sumo.sweep import dask_executor
+
+    sw = load_sweep(sweep_file(tmp_path, SMALL))
+    local = run_sweep(sw, tmp_path / "local", local_executor(2))
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        dask = run_sweep(sw, tmp_path / "dask", dask_executor(cluster.scheduler_address))
+    pd.testing.assert_frame_equal(local.drop(columns="wall_s"), dask.drop(columns="wall_s"))
