@@ -76,9 +76,12 @@ def plan_vehicles(scenario: Scenario, net: NetworkModel) -> list[PlannedVehicle]
                 depart = start + traffic_rng.uniform(0.0, d.episode_jitter_s)
                 trips.append((round(depart, 2), str(order[k % len(order)]), episode))
     trips.sort()
-    drivers = draw_drivers(
-        len(trips), driver_rng, scenario.drivers.aggressive_share, scenario.drivers.aggressive_count
-    )
+    share, count = scenario.drivers.aggressive_share, scenario.drivers.aggressive_count
+    if d.mode == "episode" and count is not None:  # the paper's "# aggressive agents": per episode
+        sizes = np.bincount([episode for _, _, episode in trips], minlength=d.episode_count)
+        drivers = [drv for n in sizes for drv in draw_drivers(int(n), driver_rng, share, count)]
+    else:
+        drivers = draw_drivers(len(trips), driver_rng, share, count)
     width = max(1, len(str(len(trips) - 1)))
     vehicles = []
     for k, ((depart, src, episode), driver) in enumerate(zip(trips, drivers, strict=True)):

@@ -49,7 +49,8 @@ class DriversConfig:
 
     #: Probability that a vehicle's driver is aggressive, in [0, 1].
     aggressive_share: float = 0.0
-    #: Exact number of aggressive drivers among all vehicles of a run (overrides the share).
+    #: Exact number of aggressive drivers (overrides the share): per episode in episode
+    #: mode (the paper's "# aggressive agents"), among all vehicles of the run in flow mode.
     aggressive_count: int | None = None
 
 
@@ -392,9 +393,9 @@ def _check_values(s: Scenario) -> None:
     need(count is None or count >= 0, "drivers.aggressive_count", f"must be >= 0, got {count}")
     if count is not None and d.mode == "episode":
         need(
-            count <= d.episode_vehicles * d.episode_count,
+            count <= d.episode_vehicles,
             "drivers.aggressive_count",
-            f"{count} aggressive drivers but only {d.episode_vehicles * d.episode_count} vehicles",
+            f"{count} aggressive drivers per episode but only {d.episode_vehicles} vehicles in one",
         )
     dl = s.deadlock
     need(dl.standstill_s is None or dl.standstill_s > 0, "deadlock.standstill_s", "must be > 0")

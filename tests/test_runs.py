@@ -156,7 +156,8 @@ def test_episode_mode_sends_n_vehicles_at_once(simulate):
         "drivers.aggressive_count=2",
     )
     table = pd.read_parquet(out / "vehicles.parquet")
-    assert len(table) == 24 and summary["vehicles_aggressive"] == 2
+    assert len(table) == 24 and summary["vehicles_aggressive"] == 6
+    assert table.groupby("episode")["aggressive"].sum().tolist() == [2, 2, 2], "2 per episode"
     assert table.groupby("episode").size().tolist() == [8, 8, 8]
     assert (
         table.groupby("episode")["planned_depart_s"].agg(lambda s: s.max() - s.min()).max() <= 1.0

@@ -77,7 +77,7 @@ def test_per_approach_flows_as_mapping():
             + "demand: {mode: episode, episode_vehicles: 4}\ndrivers: {aggressive_count: 5}\n",
             [],
             "drivers.aggressive_count",
-            "only 4 vehicles",
+            "only 4 vehicles in one",
         ),
         (MINIMAL + "speed_limit: 45 furlongs\n", [], "speed_limit", "unknown speed unit"),
         (MINIMAL + "speed_limit: -3\n", [], "speed_limit", "> 0"),
