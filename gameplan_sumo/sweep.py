@@ -11,6 +11,9 @@ A sweep file (YAML, ``schema_version: 1``)::
     zip: [[demand.mode, demand.episode_vehicles]]   # ...except zipped axes, which vary together
     exclude: [{strategy: fifo, drivers.aggressive_share: 0.2}]
     seeds: 3                      # seeds 1..3, or a list
+    blocks:                       # optional: several grids in one sweep, each adding its own
+      - {name: share, axes: {drivers.aggressive_share: [0.2, 0.5]}}   # set/axes/zip/exclude
+      - {name: speed, set: {speed_limit: 45mph}}
 
 Each run has a stable key (a hash of its overrides and seed) and its own folder
 ``DIR/runs/<key>/``, complete once its ``summary.json`` exists (written last, atomically).
@@ -38,7 +41,8 @@ import yaml
 from .scenario import ScenarioError, load_scenario
 
 SWEEP_SCHEMA_VERSION = 1
-SWEEP_KEYS = {"schema_version", "name", "base", "set", "axes", "zip", "exclude", "seeds"}
+SWEEP_KEYS = {"schema_version", "name", "base", "set", "axes", "zip", "exclude", "seeds", "blocks"}
+BLOCK_KEYS = {"name", "set", "axes", "zip", "exclude"}
 
 
 @dataclass(frozen=True)
@@ -49,6 +53,8 @@ class RunSpec:
     base: str
     params: dict[str, Any]
     seed: int
+    #: The sweep block the run belongs to ('' for a sweep without blocks).
+    block: str = ""
 
     def overrides(self) -> list[str]:
         return [f"{k}={json.dumps(v)}" for k, v in self.params.items()] + [f"seed={self.seed}"]
@@ -62,9 +68,12 @@ class Sweep:
     axes: list[str] = field(default_factory=list)
 
 
-def run_key(base: str, params: dict[str, Any], seed: int) -> str:
+def run_key(base: str, params: dict[str, Any], seed: int, block: str = "") -> str:
     """Stable id of a run: the same parameters and seed always give the same key."""
-    text = json.dumps({"base": Path(base).name, "params": params, "seed": seed}, sort_keys=True)
+    doc = {"base": Path(base).name, "params": params, "seed": seed}
+    if block:
+        doc["block"] = block
+    text = json.dumps(doc, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
@@ -91,13 +100,57 @@ def load_sweep(path: str | Path) -> Sweep:
     if "base" not in raw:
         raise ScenarioError(f"{where}base: required key is missing")
     base = _resolve_base(str(raw["base"]), path.parent)
-    fixed = _mapping(raw.get("set", {}), "set", where)
-    axes = _mapping(raw.get("axes", {}), "axes", where)
+    seeds = raw.get("seeds", 1)
+    if isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1:
+        seeds = list(range(1, seeds + 1))
+    elif not (isinstance(seeds, list) and seeds and all(isinstance(s, int) for s in seeds)):
+        raise ScenarioError(f"{where}seeds: a count >= 1 or a list of integers")
+    blocks = raw.get("blocks") or [{}]
+    if not isinstance(blocks, list) or not all(isinstance(b, dict) for b in blocks):
+        raise ScenarioError(f"{where}blocks: give a list of mappings")
+    runs, all_axes = [], []
+    for k, block in enumerate(blocks):
+        unknown = sorted(set(block) - BLOCK_KEYS)
+        if unknown:
+            raise ScenarioError(f"{where}blocks[{k}].{unknown[0]}: unknown key")
+        name = str(block.get("name", f"block{k}")) if raw.get("blocks") else ""
+        merged = {
+            "set": {
+                **_mapping(raw.get("set"), "set", where),
+                **_mapping(block.get("set"), "set", where),
+            },
+            "axes": {
+                **_mapping(raw.get("axes"), "axes", where),
+                **_mapping(block.get("axes"), "axes", where),
+            },
+            "zip": [*(raw.get("zip") or []), *(block.get("zip") or [])],
+            "exclude": [*(raw.get("exclude") or []), *(block.get("exclude") or [])],
+        }
+        combos = _grid(merged, where)
+        all_axes += [a for a in merged["axes"] if a not in all_axes]
+        for combo in combos:
+            params = {**merged["set"], **combo}
+            for seed in seeds:
+                spec = RunSpec(run_key(base, params, seed, name), base, params, seed, name)
+                try:
+                    load_scenario(base, spec.overrides())
+                except ScenarioError as exc:
+                    label = f"{name}: " if name else ""
+                    raise ScenarioError(
+                        f"{where}run {label}{_describe(combo)} seed {seed}: {exc}"
+                    ) from None
+                runs.append(spec)
+    return Sweep(str(raw.get("name") or path.stem), base, runs, all_axes)
+
+
+def _grid(spec: dict[str, Any], where: str) -> list[dict[str, Any]]:
+    """The combinations of one grid: axes, zipped groups, minus the excluded ones."""
+    axes = spec["axes"]
     for name, values in axes.items():
         if not isinstance(values, list) or not values:
             raise ScenarioError(f"{where}axes.{name}: give a non-empty list of values")
-    zips = raw.get("zip", []) or []
-    if not isinstance(zips, list) or not all(isinstance(z, list) for z in zips):
+    zips = spec["zip"]
+    if not all(isinstance(z, list) for z in zips):
         raise ScenarioError(f"{where}zip: give a list of lists of axis names")
     for group in zips:
         for name in group:
@@ -105,30 +158,13 @@ def load_sweep(path: str | Path) -> Sweep:
                 raise ScenarioError(f"{where}zip: {name!r} is not an axis")
         if len({len(axes[n]) for n in group}) > 1:
             raise ScenarioError(f"{where}zip: axes {group} need lists of equal length")
-    excludes = raw.get("exclude", []) or []
-    if not isinstance(excludes, list) or not all(isinstance(e, dict) for e in excludes):
+    excludes = spec["exclude"]
+    if not all(isinstance(e, dict) for e in excludes):
         raise ScenarioError(f"{where}exclude: give a list of mappings axis: value")
-    seeds = raw.get("seeds", 1)
-    if isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1:
-        seeds = list(range(1, seeds + 1))
-    elif not (isinstance(seeds, list) and seeds and all(isinstance(s, int) for s in seeds)):
-        raise ScenarioError(f"{where}seeds: a count >= 1 or a list of integers")
-
     combos = list(_combinations(axes, zips))
-    combos = [
+    return [
         c for c in combos if not any(all(c.get(k) == v for k, v in e.items()) for e in excludes)
     ]
-    runs = []
-    for combo in combos:
-        params = {**fixed, **combo}
-        for seed in seeds:
-            spec = RunSpec(run_key(base, params, seed), base, params, seed)
-            try:
-                load_scenario(base, spec.overrides())
-            except ScenarioError as exc:
-                raise ScenarioError(f"{where}run {_describe(combo)} seed {seed}: {exc}") from None
-            runs.append(spec)
-    return Sweep(str(raw.get("name") or path.stem), base, runs, list(axes))
 
 
 def _describe(combo: dict[str, Any]) -> str:
@@ -200,6 +236,7 @@ def _row(spec: RunSpec, summary: dict[str, Any]) -> dict[str, Any]:
     flat = {k: v for k, v in summary.items() if not isinstance(v, (dict, list))}
     return {
         "key": spec.key,
+        "block": spec.block,
         **{f"param.{k}": v for k, v in spec.params.items()},
         "seed": spec.seed,
         **flat,
@@ -227,7 +264,10 @@ def run_sweep(
                 "name": sweep.name,
                 "base": sweep.base,
                 "axes": sweep.axes,
-                "runs": [{"key": r.key, "params": r.params, "seed": r.seed} for r in sweep.runs],
+                "runs": [
+                    {"key": r.key, "block": r.block, "params": r.params, "seed": r.seed}
+                    for r in sweep.runs
+                ],
             },
             indent=1,
         )
@@ -279,6 +319,7 @@ def run_sweep(
     table = pd.DataFrame([rows[s.key] for s in sweep.runs])
     head = [
         "key",
+        "block",
         "status",
         *(["error"] if "error" in table else []),
         *[c for c in table.columns if c.startswith("param.")],

@@ -156,3 +156,26 @@ def test_dask_local_cluster_gives_the_same_results_as_the_local_pool(tmp_path):
     ) as cluster:
         dask = run_sweep(sw, tmp_path / "dask", dask_executor(cluster.scheduler_address))
     pd.testing.assert_frame_equal(local.drop(columns="wall_s"), dask.drop(columns="wall_s"))
+
+
+def test_blocks_are_grids_of_their_own(tmp_path):
+    sw = load_sweep(
+        sweep_file(
+            tmp_path,
+            """
+set: {demand.mode: episode}
+axes: {strategy: [gameplan, fifo]}
+blocks:
+  - {name: share, axes: {drivers.aggressive_share: [0.2, 0.5]}}
+  - {name: speed, set: {speed_limit: 45mph}}
+seeds: 2
+""",
+        )
+    )
+    blocks = [r.block for r in sw.runs]
+    assert blocks.count("share") == 2 * 2 * 2 and blocks.count("speed") == 2 * 2
+    speed = [r for r in sw.runs if r.block == "speed"]
+    assert all(
+        r.params["speed_limit"] == "45mph" and r.params["demand.mode"] == "episode" for r in speed
+    )
+    assert len({r.key for r in sw.runs}) == len(sw.runs)
