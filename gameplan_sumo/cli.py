@@ -292,6 +292,19 @@ def sweep(
         sys.exit(EXIT_RUN_FAILED)
 
 
+@main.command()
+@click.argument("sweep_dir", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--format", "fmt", type=click.Choice(["md", "csv"]), default="md", show_default=True)
+def report(sweep_dir: Path, fmt: str) -> None:
+    """Tables (mean ± 95 % CI across seeds) and plots of a sweep, into SWEEP_DIR/report/."""
+    from .report import write_report
+
+    if not (sweep_dir / "runs.parquet").is_file():
+        _fail(f"{sweep_dir}: no runs.parquet (run gameplan-sumo sweep first)")
+    for path in write_report(sweep_dir, fmt):
+        click.echo(str(path))
+
+
 @main.group()
 def networks() -> None:
     """Bundled networks (plain-XML sources built with netconvert)."""

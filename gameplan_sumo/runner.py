@@ -411,10 +411,14 @@ def _episode_metrics(
     n = int(vehicles["episode"].max()) + 1 if len(vehicles) else 0
     collided = {episode_of[v] for c in pairs for v in c.pair if v in episode_of}
     deadlocked = {episode_of[v] for e in detector.events for v in e.vehicles if v in episode_of}
+    unfinished = set(vehicles.loc[~vehicles["arrived"], "episode"].dropna().astype(int))
+    failed = collided | deadlocked | unfinished
     return {
         "episodes": n,
         "episodes_with_collision": len(collided),
         "episodes_with_deadlock": len(deadlocked),
         "episode_collision_rate": round(len(collided) / n, 4) if n else None,
         "episode_deadlock_rate": round(len(deadlocked) / n, 4) if n else None,
+        # success: every vehicle of the episode arrived, no collision, no deadlock
+        "episode_success_rate": round(1 - len(failed) / n, 4) if n else None,
     }
