@@ -145,11 +145,11 @@ def test_a_run_whose_worker_died_is_retried(tmp_path):
 
 
 @pytest.mark.sumo
-def test_dask_local_cluster_gives_the_same_results_as_the_local_pool(tmp_path):
+def test_dask_local_cluster_runs_the_smoke_sweep_like_the_local_pool(tmp_path):
     distributed = pytest.importorskip("distributed")
     from gameplan_sumo.sweep import dask_executor
 
-    sw = load_sweep(sweep_file(tmp_path, SMALL))
+    sw = load_sweep(SCENARIOS / "sweeps" / "smoke.yaml")
     local = run_sweep(sw, tmp_path / "local", local_executor(2))
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
@@ -179,3 +179,44 @@ seeds: 2
         r.params["speed_limit"] == "45mph" and r.params["demand.mode"] == "episode" for r in speed
     )
     assert len({r.key for r in sw.runs}) == len(sw.runs)
+
+
+@pytest.mark.sumo
+def test_a_worker_killed_mid_run_is_retried(tmp_path):
+    """Really kill a pool worker while it simulates: its run (and the pool's others) go again."""
+    import multiprocessing
+    import os
+    import signal
+    import threading
+    import time
+
+    sw = load_sweep(
+        sweep_file(
+            tmp_path,
+            """set: {duration_s: 600, drain_s: 60}
+axes:
+  strategy: [fifo, sumo, random]
+seeds: 1
+""",
+        )
+    )
+    killed = []
+
+    def kill_one() -> None:
+        deadline = time.time() + 60
+        while time.time() < deadline and not killed:
+            children = multiprocessing.active_children()
+            busy = [p for p in children if p.name.startswith("SpawnProcess")]
+            if busy and any((tmp_path / "out" / "runs").glob("*/routes.rou.xml")):
+                os.kill(busy[0].pid, signal.SIGKILL)
+                killed.append(busy[0].pid)
+            time.sleep(0.05)
+
+    watcher = threading.Thread(target=kill_one)
+    watcher.start()
+    table = run_sweep(sw, tmp_path / "out", local_executor(2))
+    watcher.join()
+    assert killed, "no worker was killed: the test did not test anything"
+    assert (table["status"] == "done").all(), (
+        table[["status", "error"]] if "error" in table else table
+    )
