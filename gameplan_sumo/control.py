@@ -16,9 +16,9 @@ One pass per step over all controlled junctions (sees only snapshots, returns co
 5. a watchdog releases the first agent when nothing has moved for ``watchdog_s`` (the
    documented deadlock resolution; each one is recorded).
 
-A released vehicle gets speed mode 23 (it ignores approaching foes, which are held, but not
-vehicles already on the junction); where its movement meets a flowing lane it keeps SUMO's
-default 31 and merges by SUMO's own rules into the gap the controller opened.
+A released vehicle gets speed mode 23: it ignores approaching foes (held ones, or flowing
+traffic that is at least ``merge_gap_s`` away and slowing down for it) but not vehicles already
+on the junction.
 """
 
 from __future__ import annotations
@@ -353,10 +353,6 @@ class TurnController:
                 "forced": forced,
             }
         )
-        meets_flow = link is not None and any(
-            j.model.conflict(link, other.index)
-            for other in j.model.links
-            if other.from_lane in j.model.flowing_lanes
-        )
-        mode = SpeedMode.default() if (forced or meets_flow) else SpeedMode.released()
+        # forced by the watchdog: with SUMO's own checks, as nobody arranged a free path for it
+        mode = SpeedMode.default() if forced else SpeedMode.released()
         return [Release(v), SetSpeedMode(v, mode)]

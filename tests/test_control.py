@@ -173,7 +173,7 @@ def test_flowing_lanes_are_slowed_never_held():
     assert any(isinstance(c, HoldAtStopLine) and c.vehicle == "ramp" for c in cmds)
     cmds = ctl.decide(snap(1, [("ramp", "W2C_0", 99, 0), ("main", "N2C_0", 70, 20)]))
     assert released(cmds) == ["ramp"]
-    assert SetSpeedMode("ramp", SpeedMode.default()) in cmds, "merging into flow: SUMO's own rules"
+    assert SetSpeedMode("ramp", SpeedMode.released()) in cmds
     cmds = ctl.decide(snap(1.5, [("ramp", ":C_1_0", 1, 3), ("main", "N2C_0", 75, 20)]))
     assert SetSpeed("main", 10.0) in cmds, "main road traffic behind in the order slows down"
     cmds = ctl.decide(snap(2, [("ramp", "C2E_0", 5, 8), ("main", "N2C_0", 80, 10)]))
