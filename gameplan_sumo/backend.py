@@ -34,7 +34,7 @@ class Backend(Protocol):
     def start(self, sumo_args: list[str], gui: bool = False) -> None: ...
     def step(self) -> None: ...
     def time_s(self) -> float: ...
-    def snapshot(self) -> Snapshot: ...
+    def snapshot(self, with_routes: bool = True) -> Snapshot: ...
     def close(self) -> None: ...
 
 
@@ -100,7 +100,8 @@ class LibsumoBackend:
     def time_s(self) -> float:
         return self.api.simulation.getTime()
 
-    def snapshot(self) -> Snapshot:
+    def snapshot(self, with_routes: bool = True) -> Snapshot:
+        """All vehicles; ``next_edge`` is read only ``with_routes`` (one more call each)."""
         v = self.api.vehicle
         ids = list(v.getIDList())
         nxt = self._routes.next_edge
@@ -111,7 +112,7 @@ class LibsumoBackend:
                 v.getAngle(i),
                 v.getLaneID(i),
                 v.getLanePosition(i),
-                nxt(i, v.getRouteIndex(i)),
+                nxt(i, v.getRouteIndex(i)) if with_routes else "",
             )
             for i in ids
         ]
@@ -177,7 +178,7 @@ class TraciBackend:
     def time_s(self) -> float:
         return self.api.simulation.getTime()
 
-    def snapshot(self) -> Snapshot:
+    def snapshot(self, with_routes: bool = True) -> Snapshot:
         results = self.api.vehicle.getAllSubscriptionResults()
         ids = sorted(results, key=self._order_key())
         p, s, a, ln, lp, ri = self._vars
@@ -189,7 +190,7 @@ class TraciBackend:
                 results[i][a],
                 results[i][ln],
                 results[i][lp],
-                nxt(i, results[i][ri]),
+                nxt(i, results[i][ri]) if with_routes else "",
             )
             for i in ids
         ]

@@ -46,6 +46,20 @@ def _load(arg: str, overrides: tuple[str, ...], **fields: object) -> Scenario:
         raise  # unreachable; keeps type checkers content
 
 
+def _progress_bar(total: int, unit: str, quiet: bool = False):
+    """A progress bar on the terminal (off when stderr is not one, or with ``quiet``).
+
+    It writes to its own duplicate of file descriptor 2, which the runner sends to a log
+    file while SUMO runs in this process (SUMO's console chatter)."""
+    from tqdm import tqdm
+
+    try:
+        console = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
+    except (AttributeError, OSError, ValueError):  # stderr is not a real file (e.g. in tests)
+        console = sys.stderr
+    return tqdm(total=total, unit=unit, file=console, leave=False, disable=True if quiet else None)
+
+
 set_option = click.option(
     "--set",
     "overrides",
@@ -96,8 +110,6 @@ def run(
     quiet: bool,
 ) -> None:
     """Simulate SCENARIO (a YAML file or a bundled name) and write its results."""
-    from tqdm import tqdm
-
     from .runner import prepare_run
     from .runner import run as run_prepared
 
@@ -117,19 +129,7 @@ def run(
                 err=True,
             )
 
-    # the runner sends file descriptor 2 (SUMO's console chatter) to a log file while it
-    # simulates, so the progress bar writes to its own duplicate of the terminal
-    try:
-        console = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
-    except (AttributeError, OSError, ValueError):  # stderr is not a real file (e.g. in tests)
-        console = sys.stderr
-    bar = tqdm(
-        total=round(prep.end_s),
-        unit="sim-s",
-        file=console,
-        leave=False,
-        disable=True if quiet else None,
-    )
+    bar = _progress_bar(round(prep.end_s), "sim-s", quiet)
 
     def progress(t: float, end: float) -> None:
         bar.update(round(min(t, end)) - bar.n)
@@ -222,14 +222,12 @@ def profile_eval(
     Writes OUT/profile_eval.json (ROC AUC and Spearman per scenario and profile, 95 % CI
     across seeds), OUT/scores.parquet and OUT/zeta_by_class.png.
     """
-    from tqdm import tqdm
-
     from .profile_eval import evaluate
 
     paths = [_scenario_path(s) for s in scenarios]
     for path in paths:
         _load(str(path), overrides)
-    bar = tqdm(total=len(paths) * seeds, unit="run", disable=None, leave=False)
+    bar = _progress_bar(len(paths) * seeds, "run")
     try:
         doc = evaluate(
             paths,
@@ -267,8 +265,6 @@ def sweep(
 
     Exit code 1 if any run failed (each failure is recorded with its error).
     """
-    from tqdm import tqdm
-
     from .sweep import dask_executor, load_sweep, local_executor, run_sweep
 
     try:
@@ -278,7 +274,7 @@ def sweep(
     factory = (
         dask_executor(scheduler) if scheduler else local_executor(workers or os.cpu_count() or 1)
     )
-    bar = tqdm(total=len(spec.runs), unit="run", disable=None)
+    bar = _progress_bar(len(spec.runs), "run")
 
     def progress(done: int, failed: int, total: int) -> None:
         bar.update(done - bar.n)

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .behavior import ProfileContext, available_profiles, make_profile
+from .behavior import available_profiles, context_for, make_profile
 from .behavior.cmetric import DEFAULT_SCALES, DEFAULT_WEIGHTS, GRAPH_DEFAULT_WEIGHTS
 from .junctions import ActiveAgentIndex
 from .observation import Snapshot
@@ -49,10 +49,7 @@ class ActivationRecorder:
     @classmethod
     def for_run(cls, prep: PreparedRun, profile_names: Sequence[str]) -> ActivationRecorder:
         s = prep.scenario
-        lanes = prep.network.lane_speed_m_s
-        if s.speed_limit_m_s is not None:
-            lanes = dict.fromkeys(lanes, s.speed_limit_m_s)
-        context = ProfileContext(step_length_s=s.step_length_s, lane_speed_m_s=lanes)
+        context = context_for(prep.network, s)
         profiles = {name: make_profile(name, s.behavior, context) for name in profile_names}
         index = ActiveAgentIndex(prep.network.junctions, s.deadlock.zone_length_m)
         return cls(profiles, index, s.behavior.window_s)

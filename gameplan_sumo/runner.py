@@ -297,7 +297,7 @@ def _simulate(
     while True:
         sim.step()
         step += 1
-        snap = sim.snapshot()
+        snap = sim.snapshot(with_routes=controller is not None)
         detector.update(snap)
         for observer in observers:
             observer.observe(snap)

@@ -67,14 +67,11 @@ def _turn_controller(ctx: StrategyContext, name: str, bidder: Any) -> Any:
 @register_strategy("gameplan")
 def _gameplan(ctx: StrategyContext) -> Any:
     """GamePlan: the position auction with bid = the behaviour profile's zeta."""
-    from .behavior import ProfileContext, make_profile
+    from .behavior import context_for, make_profile
     from .bidding import ProfileBids
 
     s = ctx.scenario
-    lanes = ctx.network.lane_speed_m_s
-    if s.speed_limit_m_s is not None:
-        lanes = dict.fromkeys(lanes, s.speed_limit_m_s)
-    profile = make_profile(s.behavior.profile, s.behavior, ProfileContext(s.step_length_s, lanes))
+    profile = make_profile(s.behavior.profile, s.behavior, context_for(ctx.network, s))
     return _turn_controller(ctx, "gameplan", ProfileBids(profile))
 
 

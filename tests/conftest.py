@@ -6,6 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 _CACHE = tempfile.mkdtemp(prefix="gameplan-sumo-test-cache-")
@@ -42,3 +43,19 @@ def simulate(tmp_path: Path):
         return run(prep, out, backend=backend, **kwargs), out
 
     return go
+
+
+def make_snapshot(t, vehicles, next_edge=None):
+    """A Snapshot from (id, lane, lane_pos, speed) tuples; positions and headings zero;
+    ``next_edge(lane)`` gives each vehicle's next route edge when given."""
+    from gameplan_sumo.observation import Snapshot
+
+    if not vehicles:
+        return Snapshot.empty(t)
+    ids, lanes, pos, speed = zip(*vehicles, strict=True)
+    n = len(ids)
+    nxt = tuple(next_edge(lane) for lane in lanes) if next_edge else ()
+    zeros = np.zeros(n)
+    return Snapshot(
+        t, ids, zeros, zeros, np.array(speed, float), zeros, lanes, np.array(pos, float), nxt
+    )

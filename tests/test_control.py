@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -10,8 +12,9 @@ from gameplan_sumo.bidding import EconomicBids, FifoBids
 from gameplan_sumo.control import TurnController
 from gameplan_sumo.controller import HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
 from gameplan_sumo.junctions import JunctionModel, Link
-from gameplan_sumo.observation import Snapshot
 from gameplan_sumo.scenario import ControlConfig
+
+from .conftest import make_snapshot
 
 # A crossing C: N->S (link 0) conflicts with W->E (link 1); S->N (link 2) conflicts with
 # W->E too but not with N->S.
@@ -31,6 +34,8 @@ JUNCTION = JunctionModel(
     FOES,
 )
 NEXT = {"N2C_0": "C2S", "W2C_0": "C2E", "S2C_0": "C2N"}
+#: The same junction as a merge: N2C is the main road (flowing, never held).
+ZIPPER = dataclasses.replace(JUNCTION, node_type="zipper", flowing_lanes=frozenset({"N2C_0"}))
 
 
 class FixedBids(FifoBids):
@@ -43,20 +48,7 @@ class FixedBids(FifoBids):
 
 def snap(t, vehicles):
     """vehicles: (id, lane, lane_pos, speed)"""
-    ids, lanes, pos, speed = zip(*vehicles, strict=True)
-    n = len(ids)
-    nxt = tuple(NEXT.get(ln, "C2E") for ln in lanes)
-    return Snapshot(
-        t,
-        ids,
-        np.zeros(n),
-        np.zeros(n),
-        np.array(speed, float),
-        np.zeros(n),
-        lanes,
-        np.array(pos, float),
-        nxt,
-    )
+    return make_snapshot(t, vehicles, lambda lane: NEXT.get(lane, "C2E"))
 
 
 def controller(concurrent=True, bidder=None, junction=JUNCTION, merge_gap_s=3.0):
@@ -154,16 +146,7 @@ def test_new_auction_when_the_active_set_changes_and_watchdog_releases():
 
 
 def test_flowing_lanes_are_slowed_never_held():
-    j = JunctionModel(
-        "C",
-        "zipper",
-        JUNCTION.incoming_lanes,
-        JUNCTION.incoming_lane_length_m,
-        JUNCTION.outgoing_edges,
-        LINKS,
-        FOES,
-        flowing_lanes=frozenset({"N2C_0"}),
-    )
+    j = ZIPPER
     ctl = controller(junction=j, bidder=FixedBids({"ramp": 5.0, "main": 1.0}), merge_gap_s=1.0)
     ctl.junctions["C"].released["x"] = 2  # a conflicting movement (S->N) is busy for now
     cmds = ctl.decide(
@@ -193,16 +176,7 @@ def test_economic_payments_come_out_of_the_wallet():
 
 
 def test_merging_waits_for_a_gap_in_flowing_traffic():
-    j = JunctionModel(
-        "C",
-        "zipper",
-        JUNCTION.incoming_lanes,
-        JUNCTION.incoming_lane_length_m,
-        JUNCTION.outgoing_edges,
-        LINKS,
-        FOES,
-        flowing_lanes=frozenset({"N2C_0"}),
-    )
+    j = ZIPPER
     ctl = controller(junction=j, bidder=FixedBids({"ramp": 5.0, "main": 1.0}), merge_gap_s=3.0)
     # main is 30 m away at 20 m/s: 1.5 s from the junction, so the ramp must not go yet,
     # though it is first in the order; main slows down to open the gap

@@ -6,7 +6,8 @@ import numpy as np
 
 from gameplan_sumo.deadlock import DeadlockDetector
 from gameplan_sumo.junctions import ActiveAgentIndex, JunctionModel, internal_lane_junction
-from gameplan_sumo.observation import Snapshot
+
+from .conftest import make_snapshot
 
 J = JunctionModel(
     "C",
@@ -18,21 +19,7 @@ J = JunctionModel(
 
 
 def snap(t, vehicles):
-    """vehicles: (id, lane, lane_pos, speed)"""
-    if not vehicles:
-        return Snapshot.empty(t)
-    ids, lanes, pos, speed = zip(*vehicles, strict=True)
-    n = len(ids)
-    return Snapshot(
-        t,
-        ids,
-        np.zeros(n),
-        np.zeros(n),
-        np.array(speed, float),
-        np.zeros(n),
-        lanes,
-        np.array(pos, float),
-    )
+    return make_snapshot(t, vehicles)
 
 
 def test_internal_lane_names():

@@ -181,9 +181,14 @@ BLOCKER_ROUTES = """<routes>
 """
 
 
-@pytest.mark.parametrize(("hold_s", "unresolved"), [(1000, 1), (90, 0)])
-def test_deadlock_detector_catches_a_deliberate_blocker(simulate, tmp_path, hold_s, unresolved):
-    """Two cars parked at the very start of the exit C2E: everyone bound there stands still."""
+@pytest.mark.parametrize(
+    ("hold_s", "deadlocks", "unresolved"), [(1000, 1, 1), (90, 1, 0), (0, 0, 0)]
+)
+def test_deadlock_detector_catches_a_deliberate_blocker(
+    simulate, tmp_path, hold_s, deadlocks, unresolved
+):
+    """Two cars parked at the very start of the exit C2E: everyone bound there stands still
+    (hold_s = 0: the cars do not stop, a control with no deadlock)."""
     routes = tmp_path / "blocker.rou.xml"
     routes.write_text(BLOCKER_ROUTES.format(hold=hold_s))
     summary, _ = simulate(
@@ -194,26 +199,13 @@ def test_deadlock_detector_catches_a_deliberate_blocker(simulate, tmp_path, hold
         "deadlock.standstill_s=10",
         f"sumo.options.route-files=routes.rou.xml,{routes}",
     )
-    assert summary["deadlocks"] == 1
+    assert summary["deadlocks"] == deadlocks
     assert summary["deadlocks_unresolved"] == unresolved
-    event = summary["deadlock_events"][0]
-    assert event["junction"] == "C" and len(event["vehicles"]) >= 2
+    if deadlocks:
+        event = summary["deadlock_events"][0]
+        assert event["junction"] == "C" and len(event["vehicles"]) >= 2
     if unresolved == 0:
         assert summary["vehicles_arrived"] == 5
-
-
-def test_no_deadlock_without_the_blocker(simulate, tmp_path):
-    routes = tmp_path / "free.rou.xml"
-    routes.write_text(BLOCKER_ROUTES.format(hold=0))
-    summary, _ = simulate(
-        "intersection",
-        "demand.veh_per_hour=0",
-        "duration_s=150",
-        "drain_s=50",
-        "deadlock.standstill_s=10",
-        f"sumo.options.route-files=routes.rou.xml,{routes}",
-    )
-    assert summary["deadlocks"] == 0 and summary["vehicles_arrived"] == 5
 
 
 def test_a_failed_run_leaves_no_summary(tmp_path, monkeypatch):

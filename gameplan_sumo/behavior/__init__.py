@@ -48,6 +48,14 @@ class ProfileContext:
     lane_speed_m_s: dict[str, float] = field(default_factory=dict)
 
 
+def context_for(network: Any, scenario: Any) -> ProfileContext:
+    """The map data of a run: lane speed limits, or the scenario's ``speed_limit`` on every lane."""
+    lanes = network.lane_speed_m_s
+    if scenario.speed_limit_m_s is not None:
+        lanes = dict.fromkeys(lanes, scenario.speed_limit_m_s)
+    return ProfileContext(scenario.step_length_s, lanes)
+
+
 class BehaviorProfile(Protocol):
     name: str
 
