@@ -1,21 +1,27 @@
-"""Golden figures of a tiny fixed-seed run: catches silent changes in demand, drivers or metrics.
+"""Golden figures of tiny fixed-seed runs: catch silent changes in demand, drivers, the
+controller or the metrics.
 
-If a change is meant to alter behaviour, regenerate with
+One run under SUMO's own rules and one per controlled case (holds, auctions, releases,
+flowing lanes, defections). If a change is meant to alter behaviour, regenerate with
 ``python -m tests.test_golden`` and say why in the commit message.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sys
 import tempfile
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 pytestmark = pytest.mark.sumo
 
-GOLDEN = Path(__file__).parent / "data" / "golden_intersection_600s.json"
+DATA = Path(__file__).parent / "data"
+GOLDEN = DATA / "golden_intersection_600s.json"
+GOLDEN_CONTROLLED = DATA / "golden_controlled_600s.json"
 OVERRIDES = ("duration_s=600", "seed=4")
 KEYS = (
     "vehicles_planned",
@@ -30,24 +36,72 @@ KEYS = (
     "crossings_per_junction",
     "sim_end_s",
 )
+CONTROLLED_KEYS = (
+    *KEYS,
+    "auctions",
+    "defections",
+    "forced_releases",
+    "refused_commands",
+    "time_welfare",
+    "welfare_efficiency",
+)
+#: case -> (bundled scenario, overrides): every network, a profile bidder and a money bidder.
+CONTROLLED = {
+    "intersection-gameplan": ("intersection", ("strategy=gameplan", "compliance=incentive")),
+    "intersection-economic": ("intersection", ("strategy=economic", "compliance=incentive")),
+    "roundabout-gameplan": ("roundabout", ("strategy=gameplan", "compliance=incentive")),
+    "merge-fifo": ("merge", ("strategy=fifo", "compliance=incentive")),
+}
 
 
-def golden_figures(out: Path) -> dict:
+def _run(scenario: str, overrides: tuple[str, ...], out: Path) -> dict:
     from gameplan_sumo.runner import prepare_run, run
     from gameplan_sumo.scenario import load_scenario
 
     root = Path(__file__).resolve().parent.parent
-    summary = run(
-        prepare_run(load_scenario(root / "scenarios" / "intersection.yaml", OVERRIDES)), out
-    )
+    path = root / "scenarios" / f"{scenario}.yaml"
+    return run(prepare_run(load_scenario(path, (*OVERRIDES, *overrides))), out)
+
+
+def _digest(frame: pd.DataFrame, columns: list[str]) -> str:
+    """A hash of some columns, floats rounded to 6 digits (platform-stable)."""
+    rows = frame[columns].to_dict("records")
+    text = json.dumps(rows, sort_keys=True, default=lambda x: round(float(x), 6))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def golden_figures(out: Path) -> dict:
+    summary = _run("intersection", (), out)
     return {k: summary[k] for k in KEYS}
+
+
+def controlled_figures(case: str, out: Path) -> dict:
+    scenario, overrides = CONTROLLED[case]
+    summary = _run(scenario, overrides, out)
+    figures = {k: summary[k] for k in CONTROLLED_KEYS}
+    vehicles = pd.read_parquet(out / "vehicles.parquet")
+    auctions = pd.read_parquet(out / "auctions.parquet")
+    auctions["bids"] = auctions["bids"].map(lambda b: [round(float(x), 6) for x in b])
+    auctions["order"] = auctions["order"].map(list)
+    figures["vehicles_digest"] = _digest(
+        vehicles, ["vehicle_id", "arrival_s", "time_loss_s", "collisions"]
+    )
+    figures["auctions_digest"] = _digest(auctions, ["junction", "time_s", "order", "bids"])
+    return figures
 
 
 def test_golden_intersection(tmp_path):
     assert golden_figures(tmp_path) == json.loads(GOLDEN.read_text())
 
 
+@pytest.mark.parametrize("case", sorted(CONTROLLED))
+def test_golden_controlled(case, tmp_path):
+    assert controlled_figures(case, tmp_path) == json.loads(GOLDEN_CONTROLLED.read_text())[case]
+
+
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory() as tmp:
         GOLDEN.write_text(json.dumps(golden_figures(Path(tmp)), indent=2, sort_keys=True) + "\n")
-    print(f"wrote {GOLDEN}", file=sys.stderr)
+        doc = {c: controlled_figures(c, Path(tmp) / c) for c in sorted(CONTROLLED)}
+        GOLDEN_CONTROLLED.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    print(f"wrote {GOLDEN} and {GOLDEN_CONTROLLED}", file=sys.stderr)
