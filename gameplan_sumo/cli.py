@@ -14,10 +14,21 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .backend import SumoStartError
-from .networks import BUNDLED, build_network, package_data_dir
-from .scenario import Scenario, ScenarioError, load_scenario
-from .strategies import available_strategies
+from .config.bundled import resolve_scenario
+from .config.loading import load_scenario
+from .config.schema import Scenario
+from .config.sweep_file import load_sweep
+from .control import available_strategies
+from .model.errors import ScenarioError
+from .run import prepare_run
+from .run import run as run_prepared
+from .run.files import ERROR, SUMMARY, SWEEP_RUNS
+from .study.pool import dask_executor, local_executor
+from .study.profile_eval import evaluate
+from .study.report import write_report
+from .study.sweep import run_sweep
+from .sumo.backend import SumoStartError
+from .sumo.networks import BUNDLED, build_network
 
 EXIT_RUN_FAILED = 1
 EXIT_BAD_INPUT = 2
@@ -28,19 +39,10 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
     sys.exit(code)
 
 
-def _scenario_path(arg: str) -> Path:
-    """A scenario file, or the name of a bundled one (``intersection``, ``merge``, ...)."""
-    path = Path(arg)
-    if path.exists() or path.suffix in (".yaml", ".yml"):
-        return path
-    bundled = package_data_dir("scenarios") / f"{arg}.yaml"
-    return bundled if bundled.exists() else path
-
-
 def _load(arg: str, overrides: tuple[str, ...], **fields: object) -> Scenario:
     extra = [f"{k}={v}" for k, v in fields.items() if v is not None]
     try:
-        return load_scenario(_scenario_path(arg), [*overrides, *extra])
+        return load_scenario(arg, [*overrides, *extra])
     except ScenarioError as exc:
         _fail(str(exc))
         raise  # unreachable; keeps type checkers content
@@ -110,9 +112,6 @@ def run(
     quiet: bool,
 ) -> None:
     """Simulate SCENARIO (a YAML file or a bundled name) and write its results."""
-    from .runner import prepare_run
-    from .runner import run as run_prepared
-
     scn = _load(scenario, overrides, strategy=strategy, seed=seed)
     if gui or attach_port is not None:
         backend = "traci"
@@ -150,11 +149,12 @@ def run(
     except Exception as exc:  # noqa: BLE001 - any simulation failure: say it, keep error.json
         bar.close()
         _fail(
-            f"run failed ({type(exc).__name__}: {exc}); details in {out / 'error.json'}",
+            f"run failed ({type(exc).__name__}: {exc}); details in {out / ERROR}",
             EXIT_RUN_FAILED,
         )
     bar.close()
     if not quiet:
+        figures = summary.to_dict()
         keys = (
             "strategy",
             "seed",
@@ -170,8 +170,8 @@ def run(
         )
         width = max(map(len, keys))
         for k in keys:
-            click.echo(f"{k:<{width}}  {summary[k]}")
-    click.echo(str(out / "summary.json"))
+            click.echo(f"{k:<{width}}  {figures[k]}")
+    click.echo(str(out / SUMMARY))
 
 
 @main.command()
@@ -179,8 +179,6 @@ def run(
 @set_option
 def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     """Check SCENARIO (schema, network, junctions, demand, SUMO options) without running it."""
-    from .runner import prepare_run
-
     scn = _load(scenario, overrides)
     try:
         prep = prepare_run(scn)
@@ -222,9 +220,10 @@ def profile_eval(
     Writes OUT/profile_eval.json (ROC AUC and Spearman per scenario and profile, 95 % CI
     across seeds), OUT/scores.parquet and OUT/zeta_by_class.png.
     """
-    from .profile_eval import evaluate
-
-    paths = [_scenario_path(s) for s in scenarios]
+    try:
+        paths = [resolve_scenario(s) for s in scenarios]
+    except ScenarioError as exc:
+        _fail(str(exc))
     for path in paths:
         _load(str(path), overrides)
     bar = _progress_bar(len(paths) * seeds, "run")
@@ -265,8 +264,6 @@ def sweep(
 
     Exit code 1 if any run failed (each failure is recorded with its error).
     """
-    from .sweep import dask_executor, load_sweep, local_executor, run_sweep
-
     try:
         spec = load_sweep(sweep_file)
     except ScenarioError as exc:
@@ -283,7 +280,7 @@ def sweep(
     table = run_sweep(spec, out_dir, factory, resume=resume, progress=progress)
     bar.close()
     failed = int((table["status"] == "failed").sum())
-    click.echo(f"{len(table)} runs, {failed} failed: {out_dir / 'runs.parquet'}")
+    click.echo(f"{len(table)} runs, {failed} failed: {out_dir / SWEEP_RUNS}")
     if failed:
         sys.exit(EXIT_RUN_FAILED)
 
@@ -293,9 +290,7 @@ def sweep(
 @click.option("--format", "fmt", type=click.Choice(["md", "csv"]), default="md", show_default=True)
 def report(sweep_dir: Path, fmt: str) -> None:
     """Tables (mean ± 95 % CI across seeds) and plots of a sweep, into SWEEP_DIR/report/."""
-    from .report import write_report
-
-    if not (sweep_dir / "runs.parquet").is_file():
+    if not (sweep_dir / SWEEP_RUNS).is_file():
         _fail(f"{sweep_dir}: no runs.parquet (run gameplan-sumo sweep first)")
     for path in write_report(sweep_dir, fmt):
         click.echo(str(path))

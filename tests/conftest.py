@@ -31,8 +31,8 @@ def scenario_file(tmp_path: Path):
 @pytest.fixture
 def simulate(tmp_path: Path):
     """Run a scenario (path or bundled name) with overrides in real SUMO; return (summary, folder)."""
-    from gameplan_sumo.runner import prepare_run, run
-    from gameplan_sumo.scenario import load_scenario
+    from gameplan_sumo.config import load_scenario
+    from gameplan_sumo.run import prepare_run, run
 
     counter = iter(range(1000))
 
@@ -48,7 +48,7 @@ def simulate(tmp_path: Path):
 def make_snapshot(t, vehicles, next_edge=None):
     """A Snapshot from (id, lane, lane_pos, speed) tuples; positions and headings zero;
     ``next_edge(lane)`` gives each vehicle's next route edge when given."""
-    from gameplan_sumo.observation import Snapshot
+    from gameplan_sumo.model.snapshot import Snapshot
 
     if not vehicles:
         return Snapshot.empty(t)

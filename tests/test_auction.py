@@ -9,7 +9,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gameplan_sumo.auction import position_payments, run_auction, slot_qualities, utilities, welfare
+from gameplan_sumo.control.auction import (
+    position_payments,
+    run_auction,
+    slot_qualities,
+    utilities,
+    welfare,
+)
 
 valuation = st.floats(min_value=0.0, max_value=100.0, allow_nan=False, allow_infinity=False)
 

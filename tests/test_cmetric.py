@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gameplan_sumo.behavior import ProfileContext, make_profile, rank_descending
+from gameplan_sumo.behavior import BehaviorConfig, ProfileContext, make_profile, rank_descending
 from gameplan_sumo.behavior.cmetric import CMetricProfile, closeness, neighbour_pairs
 from gameplan_sumo.behavior.reference import ReferenceCentralities
-from gameplan_sumo.observation import Snapshot
-from gameplan_sumo.scenario import BehaviorConfig
+from gameplan_sumo.model.snapshot import Snapshot
 
 DT = 0.5
 CONTEXT = ProfileContext(step_length_s=DT, lane_speed_m_s={"road_0": 10.0, "road_1": 10.0})

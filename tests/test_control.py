@@ -7,12 +7,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from gameplan_sumo.auction import run_auction
-from gameplan_sumo.bidding import EconomicBids, FifoBids
-from gameplan_sumo.control import TurnController
-from gameplan_sumo.controller import HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
-from gameplan_sumo.junctions import JunctionModel, Link
-from gameplan_sumo.scenario import ControlConfig
+from gameplan_sumo.control import ControlConfig
+from gameplan_sumo.control.auction import run_auction
+from gameplan_sumo.control.bidding import EconomicBids, FifoBids
+from gameplan_sumo.control.turns import TurnController
+from gameplan_sumo.model.commands import HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
+from gameplan_sumo.model.network import JunctionModel, Link
 
 from .conftest import make_snapshot
 
@@ -133,16 +133,16 @@ def test_new_auction_when_the_active_set_changes_and_watchdog_releases():
     ctl = controller()
     ctl.decide(snap(0, [("a", "N2C_0", 99, 0)]))
     ctl.junctions["C"].released["stuck"] = 1  # a released car that never leaves (W->E)
-    n = len(ctl.auction_log)
+    n = len(ctl.events.auctions)
     ctl.decide(snap(1, [("stuck", ":C_1_0", 1, 0), ("b", "W2C_0", 99, 0), ("d", "S2C_0", 99, 0)]))
-    assert len(ctl.auction_log) == n + 1
+    assert len(ctl.events.auctions) == n + 1
     frames = [
         snap(1 + k, [("stuck", ":C_1_0", 1, 0), ("b", "W2C_0", 99, 0), ("d", "S2C_0", 99, 0)])
         for k in range(1, 25)
     ]
     forced = [c for f in frames for c in ctl.decide(f) if isinstance(c, Release)]
     assert forced, "the watchdog must release someone when nothing moves"
-    assert any(r["forced"] for r in ctl.release_log)
+    assert any(r.forced for r in ctl.events.releases)
 
 
 def test_flowing_lanes_are_slowed_never_held():
@@ -187,17 +187,18 @@ def test_merging_waits_for_a_gap_in_flowing_traffic():
 
 
 def test_time_welfare_rewards_short_waits_of_impatient_drivers():
-    from gameplan_sumo.records import time_welfare
+    from gameplan_sumo.control.events import JunctionEntry
+    from gameplan_sumo.run.records import time_welfare
 
     vals = {"hi": 0.9, "lo": 0.1}
     hi_first = [
-        {"vehicle": "hi", "how": "released", "active_s": 0, "go_s": 0},
-        {"vehicle": "lo", "how": "released", "active_s": 0, "go_s": 4},
+        JunctionEntry("C", "hi", "released", 0, 0),
+        JunctionEntry("C", "lo", "released", 4, 0),
     ]
     lo_first = [
-        {"vehicle": "lo", "how": "released", "active_s": 0, "go_s": 0},
-        {"vehicle": "hi", "how": "released", "active_s": 0, "go_s": 4},
+        JunctionEntry("C", "lo", "released", 0, 0),
+        JunctionEntry("C", "hi", "released", 4, 0),
     ]
     assert time_welfare(hi_first, vals) == pytest.approx((0.9 / 1 + 0.1 / 5) / 2)
     assert time_welfare(hi_first, vals) > time_welfare(lo_first, vals)
-    assert time_welfare([{"vehicle": "x", "how": "unheld", "active_s": 0, "go_s": 0}], vals) is None
+    assert time_welfare([JunctionEntry("C", "x", "unheld", 0, 0)], vals) is None

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from gameplan_sumo.records import COLUMNS
+from gameplan_sumo.run.records import COLUMNS
 
 pytestmark = pytest.mark.sumo
 
@@ -16,10 +16,10 @@ STRATEGIES = ["gameplan", "fifo", "random", "economic"]
 @pytest.mark.parametrize("strategy", STRATEGIES)
 def test_full_compliance_is_collision_and_deadlock_free(simulate, network, strategy):
     summary, out = simulate(network, f"strategy={strategy}", "duration_s=300", "compliance=full")
-    assert summary["collisions"] == 0, "a collision under full compliance is a controller bug"
-    assert summary["deadlocks_unresolved"] == 0
-    assert summary["vehicles_arrived"] == summary["vehicles_departed"] > 30
-    assert summary["defections"] == 0 and summary["auctions"] > 10
+    assert summary.collisions == 0, "a collision under full compliance is a controller bug"
+    assert summary.deadlocks_unresolved == 0
+    assert summary.vehicles_arrived == summary.vehicles_departed > 30
+    assert summary.control.defections == 0 and summary.control.auctions > 10
     auctions = pd.read_parquet(out / "auctions.parquet")
     assert list(auctions.columns) == COLUMNS
     assert (auctions["strategy"] == strategy).all()
@@ -37,10 +37,10 @@ def test_envious_drivers_break_form_and_are_recorded(simulate):
         "demand.episode_vehicles=8",
         "demand.episode_count=10",
     )
-    assert summary["defections"] > 0
+    assert summary.control.defections > 0
     auctions = pd.read_parquet(out / "auctions.parquet")
-    assert auctions["defections"].sum() == summary["defections"]
-    assert summary["vehicles_arrived"] == summary["vehicles_departed"] == 80
+    assert auctions["defections"].sum() == summary.control.defections
+    assert summary.vehicles_arrived == summary.vehicles_departed == 80
 
 
 def test_strict_mode_costs_time(simulate):
@@ -53,8 +53,8 @@ def test_strict_mode_costs_time(simulate):
     )
     concurrent, _ = simulate("intersection", *common, "concurrent=true")
     strict, _ = simulate("intersection", *common, "concurrent=false")
-    assert strict["collisions"] == concurrent["collisions"] == 0
-    assert strict["mean_time_loss_s"] > concurrent["mean_time_loss_s"]
+    assert strict.collisions == concurrent.collisions == 0
+    assert strict.trips.mean_time_loss_s > concurrent.trips.mean_time_loss_s
 
 
 def test_controlled_incentive_run_is_reproducible_across_processes(tmp_path):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from gameplan_sumo.controller import HoldAtStopLine, Release, SpeedMode
-from gameplan_sumo.strategies import register_strategy
+from gameplan_sumo.control import register_strategy
+from gameplan_sumo.model.commands import HoldAtStopLine, Release, SpeedMode
 
 pytestmark = pytest.mark.sumo
 
@@ -57,6 +57,4 @@ def test_held_vehicles_wait_until_released(simulate):
     assert len(west) > 3
     assert (west["arrival_s"] > RELEASE_AT_S).all(), "a held vehicle left before its release"
     assert (others["arrival_s"] < RELEASE_AT_S).any()
-    assert summary["vehicles_arrived"] == summary["vehicles_departed"], (
-        "released vehicles must finish"
-    )
+    assert summary.vehicles_arrived == summary.vehicles_departed, "released vehicles must finish"

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from gameplan_sumo.deadlock import DeadlockDetector
-from gameplan_sumo.junctions import ActiveAgentIndex, JunctionModel, internal_lane_junction
+from gameplan_sumo.control.deadlock import DeadlockDetector
+from gameplan_sumo.model.agents import ActiveAgentIndex
+from gameplan_sumo.model.network import JunctionModel, internal_lane_junction
 
 from .conftest import make_snapshot
 

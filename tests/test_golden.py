@@ -55,8 +55,8 @@ CONTROLLED = {
 
 
 def _run(scenario: str, overrides: tuple[str, ...], out: Path) -> dict:
-    from gameplan_sumo.runner import prepare_run, run
-    from gameplan_sumo.scenario import load_scenario
+    from gameplan_sumo.config import load_scenario
+    from gameplan_sumo.run import prepare_run, run
 
     root = Path(__file__).resolve().parent.parent
     path = root / "scenarios" / f"{scenario}.yaml"
@@ -72,13 +72,13 @@ def _digest(frame: pd.DataFrame, columns: list[str]) -> str:
 
 def golden_figures(out: Path) -> dict:
     summary = _run("intersection", (), out)
-    return {k: summary[k] for k in KEYS}
+    return {k: summary.to_dict()[k] for k in KEYS}
 
 
 def controlled_figures(case: str, out: Path) -> dict:
     scenario, overrides = CONTROLLED[case]
     summary = _run(scenario, overrides, out)
-    figures = {k: summary[k] for k in CONTROLLED_KEYS}
+    figures = {k: summary.to_dict()[k] for k in CONTROLLED_KEYS}
     vehicles = pd.read_parquet(out / "vehicles.parquet")
     auctions = pd.read_parquet(out / "auctions.parquet")
     auctions["bids"] = auctions["bids"].map(lambda b: [round(float(x), 6) for x in b])

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from gameplan_sumo.junctions import load_network_model
-from gameplan_sumo.networks import BUNDLED, build_network, cache_dir
-from gameplan_sumo.scenario import ScenarioError
+from gameplan_sumo.model.errors import ScenarioError
+from gameplan_sumo.sumo.netread import load_network_model
+from gameplan_sumo.sumo.networks import BUNDLED, build_network, cache_dir
 
 pytestmark = pytest.mark.sumo
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gameplan_sumo.population import AGGRESSIVE, CONSERVATIVE, draw_drivers
+from gameplan_sumo.drivers.population import AGGRESSIVE, CONSERVATIVE, draw_drivers
 
 
 def test_share_is_realised_within_sampling_error():

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
-from gameplan_sumo.profile_eval import evaluate, roc_auc, spearman, summarise
+from gameplan_sumo.study.profile_eval import evaluate, roc_auc, spearman, summarise
 
 from .conftest import SCENARIOS
 

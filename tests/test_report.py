@@ -6,7 +6,7 @@ import pandas as pd
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
-from gameplan_sumo.report import accuracy_table, auctions_table, write_report
+from gameplan_sumo.study.report import accuracy_table, auctions_table, write_report
 
 
 def runs() -> pd.DataFrame:

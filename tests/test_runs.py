@@ -9,10 +9,11 @@ import subprocess
 import pandas as pd
 import pytest
 
-from gameplan_sumo.runner import SUMMARY, prepare_run
-from gameplan_sumo.runner import run as run_prepared
-from gameplan_sumo.scenario import load_scenario
-from gameplan_sumo.sumo_tools import binary
+from gameplan_sumo.config import load_scenario
+from gameplan_sumo.run import prepare_run
+from gameplan_sumo.run import run as run_prepared
+from gameplan_sumo.run.files import SUMMARY
+from gameplan_sumo.sumo.binaries import binary
 
 from .conftest import SCENARIOS
 
@@ -35,18 +36,18 @@ REQUIRED_KEYS = {
 
 
 def without_wall(summary):
-    return {k: v for k, v in summary.items() if k not in ("wall_s", "backend")}
+    return {k: v for k, v in summary.to_dict().items() if k not in ("wall_s", "backend")}
 
 
 @pytest.mark.parametrize("name", ["intersection", "roundabout", "merge"])
 def test_short_run_per_network(simulate, name):
     summary, out = simulate(name, "duration_s=300", "drain_s=300")
-    assert summary.keys() >= REQUIRED_KEYS
-    assert summary["vehicles_departed"] > 20
-    assert summary["vehicles_arrived"] == summary["vehicles_departed"]
-    assert summary["deadlocks"] == 0 and summary["teleports"] == 0
-    assert summary["sumo_version"].startswith("1.28")
-    assert sum(summary["crossings_per_junction"].values()) >= summary["vehicles_arrived"]
+    assert summary.to_dict().keys() >= REQUIRED_KEYS
+    assert summary.vehicles_departed > 20
+    assert summary.vehicles_arrived == summary.vehicles_departed
+    assert summary.deadlocks == 0 and summary.teleports == 0
+    assert summary.sumo_version.startswith("1.28")
+    assert sum(summary.crossings_per_junction.values()) >= summary.vehicles_arrived
     for f in (
         "tripinfo.xml",
         "collisions.xml",
@@ -55,7 +56,7 @@ def test_short_run_per_network(simulate, name):
         "vehicles.parquet",
     ):
         assert (out / f).exists(), f
-    assert json.loads((out / SUMMARY).read_text()) == summary
+    assert json.loads((out / SUMMARY).read_text()) == summary.to_dict()
     table = pd.read_parquet(out / "vehicles.parquet")
     assert {
         "vehicle_id",
@@ -66,17 +67,17 @@ def test_short_run_per_network(simulate, name):
         "arrived",
         "collisions",
     } <= set(table.columns)
-    assert len(table) == summary["vehicles_planned"]
+    assert len(table) == summary.vehicles_planned
 
 
 def test_native_right_of_way_collides_with_aggressive_drivers(simulate):
     """Acceptance: 33 % aggressive, 1 simulated hour: SUMO's own collision check fires."""
     summary, out = simulate("intersection")
-    assert summary["aggressive_share"] == pytest.approx(0.33)
-    assert summary["duration_s"] == 3600
-    assert summary["collisions"] > 0
+    assert summary.aggressive_share == pytest.approx(0.33)
+    assert summary.duration_s == 3600
+    assert summary.collisions > 0
     table = pd.read_parquet(out / "vehicles.parquet")
-    assert table["collisions"].sum() == 2 * summary["collisions"]
+    assert table["collisions"].sum() == 2 * summary.collisions
     # every colliding pair involves at least one aggressive driver (conservative ones never ignore foes)
     assert table.loc[table["collisions"] > 0, "aggressive"].any()
 
@@ -84,8 +85,8 @@ def test_native_right_of_way_collides_with_aggressive_drivers(simulate):
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_no_collisions_without_aggressive_drivers(simulate, seed):
     summary, _ = simulate("intersection", "drivers.aggressive_share=0", f"seed={seed}")
-    assert summary["vehicles_departed"] > 1000
-    assert summary["collisions"] == 0
+    assert summary.vehicles_departed > 1000
+    assert summary.collisions == 0
 
 
 def test_same_seed_same_summary_other_seed_other_traffic(simulate):
@@ -99,7 +100,7 @@ def test_same_seed_same_summary_other_seed_other_traffic(simulate):
 def test_traci_gives_the_same_metrics_as_libsumo(simulate, tmp_path):
     a, out_a = simulate("intersection", "duration_s=1200", backend="libsumo")
     b, out_b = simulate("intersection", "duration_s=1200", backend="traci")
-    assert b["backend"] == "traci"
+    assert b.backend == "traci"
     assert without_wall(a) == without_wall(b)
     pd.testing.assert_frame_equal(
         pd.read_parquet(out_a / "vehicles.parquet"), pd.read_parquet(out_b / "vehicles.parquet")
@@ -142,9 +143,9 @@ def test_speed_limit_with_units_slows_traffic(simulate):
     slow, _ = simulate(
         "intersection", "duration_s=300", "drivers.aggressive_share=0", "speed_limit=10mph"
     )
-    assert slow["speed_limit_m_s"] == pytest.approx(4.4704)
+    assert slow.speed_limit_m_s == pytest.approx(4.4704)
     # ~400 m at <= 4.5 m/s x speedFactor 0.95 takes > 90 s
-    assert slow["mean_time_to_goal_s"] > 90 > fast["mean_time_to_goal_s"]
+    assert slow.trips.mean_time_to_goal_s > 90 > fast.trips.mean_time_to_goal_s
 
 
 def test_episode_mode_sends_n_vehicles_at_once(simulate):
@@ -156,15 +157,15 @@ def test_episode_mode_sends_n_vehicles_at_once(simulate):
         "drivers.aggressive_count=2",
     )
     table = pd.read_parquet(out / "vehicles.parquet")
-    assert len(table) == 24 and summary["vehicles_aggressive"] == 6
+    assert len(table) == 24 and summary.vehicles_aggressive == 6
     assert table.groupby("episode")["aggressive"].sum().tolist() == [2, 2, 2], "2 per episode"
     assert table.groupby("episode").size().tolist() == [8, 8, 8]
     assert (
         table.groupby("episode")["planned_depart_s"].agg(lambda s: s.max() - s.min()).max() <= 1.0
     )
-    assert summary["episodes"] == 3
-    assert 0 <= summary["episode_collision_rate"] <= 1
-    assert summary["vehicles_arrived"] == 24
+    assert summary.episodes.episodes == 3
+    assert 0 <= summary.episodes.episode_collision_rate <= 1
+    assert summary.vehicles_arrived == 24
 
 
 BLOCKER_ROUTES = """<routes>
@@ -199,17 +200,17 @@ def test_deadlock_detector_catches_a_deliberate_blocker(
         "deadlock.standstill_s=10",
         f"sumo.options.route-files=routes.rou.xml,{routes}",
     )
-    assert summary["deadlocks"] == deadlocks
-    assert summary["deadlocks_unresolved"] == unresolved
+    assert summary.deadlocks == deadlocks
+    assert summary.deadlocks_unresolved == unresolved
     if deadlocks:
-        event = summary["deadlock_events"][0]
-        assert event["junction"] == "C" and len(event["vehicles"]) >= 2
+        event = summary.deadlock_events[0]
+        assert event.junction == "C" and len(event.vehicles) >= 2
     if unresolved == 0:
-        assert summary["vehicles_arrived"] == 5
+        assert summary.vehicles_arrived == 5
 
 
 def test_a_failed_run_leaves_no_summary(tmp_path, monkeypatch):
-    import gameplan_sumo.runner as runner
+    import gameplan_sumo.run.loop as runner
 
     prep = prepare_run(load_scenario(SCENARIOS / "merge.yaml", ["duration_s=300"]))
 

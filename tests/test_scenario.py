@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from gameplan_sumo.scenario import ScenarioError, load_scenario, scenario_from_text
-from gameplan_sumo.units import parse_speed
+from gameplan_sumo.config import load_scenario, scenario_from_text
+from gameplan_sumo.config.units import parse_speed
+from gameplan_sumo.model.errors import ScenarioError
 
 from .conftest import SCENARIOS
 
@@ -116,7 +117,7 @@ def test_error_points_at_the_line(scenario_file):
 def test_broken_yaml_and_missing_file(scenario_file, tmp_path):
     with pytest.raises(ScenarioError, match=r"not valid YAML \(line 2\)"):
         load_scenario(scenario_file("network: x\n  bad: [indent\n"))
-    with pytest.raises(ScenarioError, match="cannot read scenario file"):
+    with pytest.raises(ScenarioError, match="no such scenario file"):
         load_scenario(tmp_path / "absent.yaml")
 
 

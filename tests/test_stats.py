@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from gameplan_sumo.stats import format_ci, mean_ci
+from gameplan_sumo.study.stats import format_ci, mean_ci
 
 
 def test_known_interval():

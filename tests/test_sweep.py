@@ -11,8 +11,10 @@ import pytest
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
-from gameplan_sumo.scenario import ScenarioError
-from gameplan_sumo.sweep import load_sweep, local_executor, run_key, run_sweep
+from gameplan_sumo.config.sweep_file import load_sweep, run_key
+from gameplan_sumo.model.errors import ScenarioError
+from gameplan_sumo.study.pool import local_executor
+from gameplan_sumo.study.sweep import run_sweep
 
 from .conftest import SCENARIOS
 
@@ -147,7 +149,7 @@ def test_a_run_whose_worker_died_is_retried(tmp_path):
 @pytest.mark.sumo
 def test_dask_local_cluster_runs_the_smoke_sweep_like_the_local_pool(tmp_path):
     distributed = pytest.importorskip("distributed")
-    from gameplan_sumo.sweep import dask_executor
+    from gameplan_sumo.study.pool import dask_executor
 
     sw = load_sweep(SCENARIOS / "sweeps" / "smoke.yaml")
     local = run_sweep(sw, tmp_path / "local", local_executor(2))

@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 
-from gameplan_sumo.sumo_tools import binary
+from gameplan_sumo.sumo.binaries import binary
 
 pytestmark = pytest.mark.sumo
 
@@ -45,7 +45,7 @@ def test_gameplan_controls_every_junction_of_a_grid(simulate, grid_net, scenario
         "demand: {veh_per_hour: 60}\ndrivers: {aggressive_share: 0.33}\n"
     )
     summary, _ = simulate(scenario, "strategy=gameplan")
-    assert len(summary["junctions"]) == 9, "auto: every node with two or more incoming edges"
-    assert summary["collisions"] == 0 and summary["deadlocks_unresolved"] == 0
-    assert summary["vehicles_arrived"] == summary["vehicles_departed"] > 50
-    assert summary["auctions"] > 50
+    assert len(summary.junctions) == 9, "auto: every node with two or more incoming edges"
+    assert summary.collisions == 0 and summary.deadlocks_unresolved == 0
+    assert summary.vehicles_arrived == summary.vehicles_departed > 50
+    assert summary.control.auctions > 50

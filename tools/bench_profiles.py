@@ -18,11 +18,10 @@ import time
 
 import numpy as np
 
-from gameplan_sumo.behavior import ProfileContext
+from gameplan_sumo.behavior import BehaviorConfig, ProfileContext
 from gameplan_sumo.behavior.cmetric import CMetricProfile
 from gameplan_sumo.behavior.reference import ReferenceCentralities
-from gameplan_sumo.observation import Snapshot
-from gameplan_sumo.scenario import BehaviorConfig
+from gameplan_sumo.model.snapshot import Snapshot
 
 DT = 0.5  # [s]
 BLOCK_M = 100.0

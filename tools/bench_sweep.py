@@ -18,9 +18,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from gameplan_sumo.runner import prepare_run, run
-from gameplan_sumo.scenario import load_scenario
-from gameplan_sumo.sweep import load_sweep, local_executor, run_sweep
+from gameplan_sumo.config import load_scenario
+from gameplan_sumo.config.sweep_file import load_sweep
+from gameplan_sumo.run import prepare_run, run
+from gameplan_sumo.study.pool import local_executor
+from gameplan_sumo.study.sweep import run_sweep
 
 SMOKE = Path(__file__).resolve().parent.parent / "scenarios" / "sweeps" / "smoke.yaml"
 

@@ -30,9 +30,9 @@ import pandas as pd
 from scipy.optimize import minimize
 
 from gameplan_sumo.behavior import INDICATORS
-from gameplan_sumo.profile_eval import roc_auc, score_run
-from gameplan_sumo.scenario import load_scenario
-from gameplan_sumo.sumo_tools import sumo_version
+from gameplan_sumo.config import load_scenario
+from gameplan_sumo.study.profile_eval import roc_auc, score_run
+from gameplan_sumo.sumo.binaries import sumo_version
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("intersection", "roundabout", "merge")

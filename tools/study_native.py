@@ -18,10 +18,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from gameplan_sumo.runner import prepare_run, run
-from gameplan_sumo.scenario import load_scenario
-from gameplan_sumo.stats import format_ci
-from gameplan_sumo.sumo_tools import sumo_version
+from gameplan_sumo.config import load_scenario
+from gameplan_sumo.run import prepare_run, run
+from gameplan_sumo.study.stats import format_ci
+from gameplan_sumo.sumo.binaries import sumo_version
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = [  # (label, scenario file, network override)

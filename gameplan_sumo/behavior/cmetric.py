@@ -20,8 +20,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, shortest_path
 from scipy.spatial import cKDTree
 
-from ..observation import Snapshot
-from . import INDICATORS, ProfileContext, ProfileScores, register_profile
+from ..model.snapshot import Snapshot
+from .base import INDICATORS, ProfileContext, ProfileScores, register_profile
 from .window import RollingWindow, cmetric_indicators
 
 #: Indicator weights and scales, calibrated once by ``tools/calibrate_cmetric.py`` on seeds

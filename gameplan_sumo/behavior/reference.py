@@ -11,7 +11,7 @@ import math
 
 import networkx as nx
 
-from ..observation import Snapshot
+from ..model.snapshot import Snapshot
 
 
 class ReferenceCentralities:

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..observation import Snapshot
-from . import ProfileContext, ProfileScores, register_profile
+from ..model.snapshot import Snapshot
+from .base import ProfileContext, ProfileScores, register_profile
 from .window import RollingWindow
 
 

@@ -1,4 +1,4 @@
-"""Metrics of a run, read from SUMO's own XML outputs (the source of truth).
+"""Readers of SUMO's own XML outputs (the source of truth for every reported figure).
 
 Collisions come from SUMO's collision check (``--collision-output``), counted as unique
 unordered vehicle pairs; delays from tripinfo; crossings per junction from edgeData.
@@ -11,10 +11,9 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from .junctions import JunctionModel
+from ..model.network import JunctionModel
 
 TRIPINFO_COLUMNS = {
     "depart": "depart_s",
@@ -111,30 +110,3 @@ def junction_crossings(
     """Vehicles that crossed each junction: entries into its outgoing edges (only reachable
     through the junction; insertions count as departures, not entries)."""
     return {jid: sum(entered.get(e, 0) for e in j.outgoing_edges) for jid, j in junctions.items()}
-
-
-def _mean(values: pd.Series) -> float | None:
-    values = values.dropna()
-    return round(float(values.mean()), 4) if len(values) else None
-
-
-def _p95(values: pd.Series) -> float | None:
-    values = values.dropna()
-    return round(float(np.percentile(values, 95)), 4) if len(values) else None
-
-
-def trip_metrics(trips: pd.DataFrame) -> dict[str, float | None]:
-    """Delay figures over finished trips [s]."""
-    done = trips[trips["arrived"]]
-    return {
-        "mean_time_loss_s": _mean(done["time_loss_s"]),
-        "p95_time_loss_s": _p95(done["time_loss_s"]),
-        "mean_waiting_time_s": _mean(done["waiting_time_s"]),
-        "p95_waiting_time_s": _p95(done["waiting_time_s"]),
-        "mean_time_to_goal_s": _mean(done["duration_s"]),
-        "mean_depart_delay_s": _mean(trips["depart_delay_s"]),
-    }
-
-
-def per_1000(count: int, vehicles: int) -> float:
-    return round(1000.0 * count / vehicles, 4) if vehicles else math.nan

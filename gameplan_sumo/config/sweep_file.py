@@ -1,4 +1,4 @@
-"""Batch sweeps: a base scenario plus axes, expanded to runs, executed on any executor.
+"""Sweep files: a base scenario plus axes, expanded to runs (executed by ``gameplan_sumo.study.sweep``).
 
 A sweep file (YAML, ``schema_version: 1``)::
 
@@ -15,11 +15,7 @@ A sweep file (YAML, ``schema_version: 1``)::
       - {name: share, axes: {drivers.aggressive_share: [0.2, 0.5]}}   # set/axes/zip/exclude
       - {name: speed, set: {speed_limit: 45mph}}
 
-Each run has a stable key (a hash of its overrides and seed) and its own folder
-``DIR/runs/<key>/``, complete once its ``summary.json`` exists (written last, atomically).
-The same loop drives a local process pool (one simulation per process: libsumo cannot
-share one) or a Dask cluster (``Client.get_executor``): both are ``concurrent.futures``
-executors. A run that raises is recorded as failed with its error and the sweep goes on.
+Each run has a stable key (a hash of its overrides and seed), which names its folder.
 """
 
 from __future__ import annotations
@@ -27,18 +23,16 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import os
-import traceback
-from collections.abc import Callable, Iterable
-from concurrent.futures import Executor, Future, as_completed
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
 import yaml
 
-from .scenario import ScenarioError, load_scenario
+from ..model.errors import ScenarioError
+from .bundled import resolve_scenario
+from .loading import load_scenario
 
 SWEEP_SCHEMA_VERSION = 1
 SWEEP_KEYS = {"schema_version", "name", "base", "set", "axes", "zip", "exclude", "seeds", "blocks"}
@@ -180,12 +174,10 @@ def _mapping(value: Any, key: str, where: str) -> dict[str, Any]:
 
 
 def _resolve_base(base: str, folder: Path) -> str:
-    from .networks import package_data_dir
-
-    for candidate in (folder / base, Path(base), package_data_dir("scenarios") / f"{base}.yaml"):
-        if candidate.is_file():
-            return str(candidate.resolve())
-    raise ScenarioError(f"base: no scenario file or bundled scenario {base!r}")
+    try:
+        return str(resolve_scenario(base, relative_to=folder).resolve())
+    except ScenarioError:
+        raise ScenarioError(f"base: no scenario file or bundled scenario {base!r}") from None
 
 
 def _combinations(axes: dict[str, list], zips: list[list[str]]) -> Iterable[dict[str, Any]]:
@@ -204,170 +196,3 @@ def _combinations(axes: dict[str, list], zips: list[list[str]]) -> Iterable[dict
         for part in parts:
             combo.update(part)
         yield {k: combo[k] for k in axes}  # in the order the axes were written
-
-
-# ---------------------------------------------------------------------------
-# Execution
-
-
-def is_complete(run_dir: Path) -> bool:
-    return (run_dir / "summary.json").is_file()
-
-
-def execute_run(spec: RunSpec, run_dir: str) -> dict[str, Any]:
-    """Run one spec into ``run_dir`` (in a worker process). Never raises for a failed
-    simulation: returns a row with ``status`` and ``error`` instead."""
-    from .runner import prepare_run, run
-
-    out = Path(run_dir)
-    try:
-        summary = run(prepare_run(load_scenario(spec.base, spec.overrides())), out)
-        return {"status": "done", **_row(spec, summary)}
-    except Exception as exc:  # noqa: BLE001 - any failure of one run is recorded, not fatal
-        out.mkdir(parents=True, exist_ok=True)
-        error = f"{type(exc).__name__}: {exc}"
-        (out / "error.json").write_text(
-            json.dumps({"error": error, "traceback": traceback.format_exc()})
-        )
-        return {"status": "failed", "error": error, **_row(spec, {})}
-
-
-def _row(spec: RunSpec, summary: dict[str, Any]) -> dict[str, Any]:
-    flat = {k: v for k, v in summary.items() if not isinstance(v, (dict, list))}
-    return {
-        "key": spec.key,
-        "block": spec.block,
-        **{f"param.{k}": v for k, v in spec.params.items()},
-        "seed": spec.seed,
-        **flat,
-    }
-
-
-def run_sweep(
-    sweep: Sweep,
-    out_dir: Path,
-    executor_factory: Callable[[], Executor],
-    resume: bool = False,
-    progress: Callable[[int, int, int], None] | None = None,
-) -> pd.DataFrame:
-    """Execute every run not already complete (with ``resume``), then write
-    ``runs.parquet`` and ``auctions.parquet``; returns the runs table.
-
-    ``progress(done, failed, total)`` is called after each run. A worker that dies takes
-    only its run with it: the executor is rebuilt and the rest go on.
-    """
-    out_dir.mkdir(parents=True, exist_ok=True)
-    runs_dir = out_dir / "runs"
-    (out_dir / "sweep.json").write_text(
-        json.dumps(
-            {
-                "name": sweep.name,
-                "base": sweep.base,
-                "axes": sweep.axes,
-                "runs": [
-                    {"key": r.key, "block": r.block, "params": r.params, "seed": r.seed}
-                    for r in sweep.runs
-                ],
-            },
-            indent=1,
-        )
-    )
-    rows: dict[str, dict[str, Any]] = {}
-    todo = []
-    for spec in sweep.runs:
-        run_dir = runs_dir / spec.key
-        if resume and is_complete(run_dir):
-            summary = json.loads((run_dir / "summary.json").read_text())
-            rows[spec.key] = {"status": "done", **_row(spec, summary)}
-        else:
-            todo.append(spec)
-    failed = 0
-
-    def report() -> None:
-        if progress:
-            progress(len(rows), failed, len(sweep.runs))
-
-    report()
-    attempts: dict[str, int] = {}
-    while todo:
-        executor = executor_factory()
-        futures: dict[Future, RunSpec] = {
-            executor.submit(execute_run, spec, str(runs_dir / spec.key)): spec for spec in todo
-        }
-        todo = []
-        try:
-            for fut in as_completed(futures):
-                spec = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:  # noqa: BLE001 - the worker died (killed, out of memory)
-                    attempts[spec.key] = attempts.get(spec.key, 0) + 1
-                    if attempts[spec.key] < 2:
-                        todo.append(spec)
-                        continue
-                    row = {
-                        "status": "failed",
-                        "error": f"worker died: {type(exc).__name__}: {exc}",
-                        **_row(spec, {}),
-                    }
-                rows[spec.key] = row
-                failed += row["status"] == "failed"
-                report()
-        finally:
-            executor.shutdown(wait=True)
-        todo += [s for s in futures.values() if s.key not in rows and s not in todo]
-    table = pd.DataFrame([rows[s.key] for s in sweep.runs])
-    head = [
-        "key",
-        "block",
-        "status",
-        *(["error"] if "error" in table else []),
-        *[c for c in table.columns if c.startswith("param.")],
-        "seed",
-    ]
-    table = table[head + sorted(c for c in table.columns if c not in head)]
-    _write_parquet(table, out_dir / "runs.parquet")
-    auctions = [
-        pd.read_parquet(runs_dir / s.key / "auctions.parquet").assign(key=s.key)
-        for s in sweep.runs
-        if rows[s.key]["status"] == "done" and (runs_dir / s.key / "auctions.parquet").is_file()
-    ]
-    if auctions:
-        _write_parquet(pd.concat(auctions, ignore_index=True), out_dir / "auctions.parquet")
-    return table
-
-
-def _write_parquet(df: pd.DataFrame, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    df.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
-
-
-def local_executor(workers: int) -> Callable[[], Executor]:
-    """A process pool of ``workers`` fresh processes (spawn: no inherited simulation)."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    ctx = multiprocessing.get_context("spawn")
-    return lambda: ProcessPoolExecutor(workers, mp_context=ctx)
-
-
-def dask_executor(address: str, retries: int = 2) -> Callable[[], Executor]:
-    """A Dask cluster's executor (workers must run one thread each: ``--nthreads 1``).
-    ``pure=False``: identical runs must not be merged; a run whose worker dies is retried."""
-
-    class DaskExecutor(Executor):
-        def __init__(self) -> None:
-            from distributed import Client
-
-            self.client = Client(address)
-            self.inner = self.client.get_executor(pure=False, retries=retries)
-
-        def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
-            return self.inner.submit(fn, *args, **kwargs)
-
-        def shutdown(self, wait: bool = True, **_: Any) -> None:
-            self.inner.shutdown(wait=wait)
-            self.client.close()
-
-    return DaskExecutor

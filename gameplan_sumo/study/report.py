@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..run.files import SWEEP_RUNS
 from .stats import format_ci, mean_ci
 
 METRICS = {
@@ -48,7 +49,7 @@ def _varying(df: pd.DataFrame, exclude: tuple[str, ...] = ("param.strategy",)) -
 
 
 def load_runs(out_dir: Path) -> pd.DataFrame:
-    runs = pd.read_parquet(out_dir / "runs.parquet")
+    runs = pd.read_parquet(out_dir / SWEEP_RUNS)
     return runs[runs["status"] == "done"].copy()
 
 

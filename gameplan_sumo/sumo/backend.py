@@ -1,23 +1,43 @@
 """SUMO behind one small interface: libsumo (in-process, default) or TraCI (a SUMO process).
 
-libsumo and traci expose the same domain API (``vehicle``, ``simulation``, ``edge``, ...),
-so a backend holds ``api``: the libsumo module or a ``traci.Connection``. Reading the
-state of all vehicles is the backend's business: plain getters with libsumo (measured
-fastest there), subscriptions with TraCI (essential there, one call is ~150 us).
+The runner talks only to :class:`Backend`: start, step, read a snapshot, apply commands,
+set speed limits, ask whether vehicles are still expected. libsumo and traci expose the
+same domain API (``vehicle``, ``simulation``, ``edge``, ...), so both backends share
+:class:`_SumoApi`, which holds the libsumo module or a ``traci.Connection`` privately.
+Reading the state of all vehicles is the backend's business: plain getters with libsumo
+(measured fastest there), subscriptions with TraCI (essential there, one call is ~150 us).
+A command SUMO refuses comes back as a :class:`CommandRefused`, never as a swallowed error.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import itertools
 import subprocess
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
 
+import libsumo
 import numpy as np
+import traci
+import traci.constants as tc
 
-from .observation import Snapshot
-from .sumo_tools import binary
+from ..model.commands import (
+    Command,
+    CommandRefused,
+    HoldAtStopLine,
+    Release,
+    SetJunctionRisk,
+    SetSpeed,
+    SetSpeedMode,
+)
+from ..model.snapshot import Snapshot
+from .binaries import binary
+
+#: Duration of a controller hold [s]: until released.
+HOLD_DURATION_S = 1.0e6
 
 
 class SumoStartError(RuntimeError):
@@ -28,14 +48,85 @@ class Backend(Protocol):
     """What the runner needs of a SUMO connection."""
 
     name: str
-    #: libsumo module or traci.Connection (the same domain API).
-    api: Any
 
     def start(self, sumo_args: list[str], gui: bool = False) -> None: ...
     def step(self) -> None: ...
     def time_s(self) -> float: ...
     def snapshot(self, with_routes: bool = True) -> Snapshot: ...
+    def apply(self, commands: Sequence[Command]) -> list[CommandRefused]:
+        """Carry out ``commands`` in order; return the ones SUMO refused."""
+        ...
+
+    def set_speed_limit(self, edges: Iterable[str], speed_m_s: float) -> None: ...
+    def vehicles_expected(self) -> int:
+        """Vehicles still running or yet to depart (0: the simulation has nothing left)."""
+        ...
+
     def close(self) -> None: ...
+
+
+class _SumoApi:
+    """Commands and queries that libsumo and TraCI share (one domain API, held in ``_api``)."""
+
+    _api: Any
+    #: The exception type SUMO raises for a command it refuses.
+    _refusal: type[Exception]
+
+    def apply(self, commands: Sequence[Command]) -> list[CommandRefused]:
+        refused = []
+        for cmd in commands:
+            handler = self._handlers.get(type(cmd))
+            if handler is None:
+                raise TypeError(f"not a vehicle command: {cmd!r}")
+            try:
+                handler(cmd)
+            except self._refusal as exc:
+                refused.append(CommandRefused(cmd, str(exc)))
+        return refused
+
+    @functools.cached_property
+    def _handlers(self) -> dict[type, Callable[[Any], None]]:
+        return {
+            HoldAtStopLine: self._hold,
+            Release: self._release,
+            SetSpeed: lambda c: self._api.vehicle.setSpeed(c.vehicle, c.speed_m_s),
+            SetSpeedMode: lambda c: self._api.vehicle.setSpeedMode(c.vehicle, int(c.mode)),
+            SetJunctionRisk: self._junction_risk,
+        }
+
+    def _hold(self, cmd: HoldAtStopLine) -> None:
+        self._api.vehicle.setStop(
+            cmd.vehicle, cmd.edge, pos=cmd.pos_m, laneIndex=cmd.lane_index, duration=HOLD_DURATION_S
+        )
+
+    def _release(self, cmd: Release) -> None:
+        """Resume a vehicle waiting at its hold; one still driving up to it has the pending
+        stop removed instead."""
+        vehicle = self._api.vehicle
+        if vehicle.isStopped(cmd.vehicle):
+            vehicle.resume(cmd.vehicle)
+        else:
+            vehicle.replaceStop(cmd.vehicle, 0, "")
+
+    def _junction_risk(self, cmd: SetJunctionRisk) -> None:
+        t = self._api.vehicletype
+        t.setParameter(cmd.vtype, "junctionModel.jmIgnoreFoeProb", f"{cmd.ignore_foe_prob:g}")
+        t.setParameter(
+            cmd.vtype,
+            "junctionModel.jmIgnoreJunctionFoeProb",
+            f"{cmd.ignore_junction_foe_prob:g}",
+        )
+        self._api.vehicle.setImpatience(cmd.vehicle, cmd.impatience)
+
+    def set_speed_limit(self, edges: Iterable[str], speed_m_s: float) -> None:
+        for edge in edges:
+            self._api.edge.setMaxSpeed(edge, speed_m_s)
+
+    def vehicles_expected(self) -> int:
+        return int(self._api.simulation.getMinExpectedNumber())
+
+    def time_s(self) -> float:
+        return self._api.simulation.getTime()
 
 
 def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Snapshot:
@@ -60,13 +151,13 @@ class _Routes:
     """Each vehicle's route, read once when it is first seen (routes do not change here)."""
 
     def __init__(self, api: Any) -> None:
-        self.api = api
+        self._api = api
         self._routes: dict[str, tuple[str, ...]] = {}
 
     def next_edge(self, vid: str, route_index: int) -> str:
         route = self._routes.get(vid)
         if route is None:
-            route = self._routes[vid] = tuple(self.api.vehicle.getRoute(vid))
+            route = self._routes[vid] = tuple(self._api.vehicle.getRoute(vid))
         return route[route_index + 1] if 0 <= route_index < len(route) - 1 else ""
 
     def forget(self, ids: Any) -> None:
@@ -74,35 +165,31 @@ class _Routes:
             self._routes.pop(vid, None)
 
 
-class LibsumoBackend:
+class LibsumoBackend(_SumoApi):
     """In-process SUMO. One simulation per process (libsumo is not thread-safe)."""
 
     name = "libsumo"
+    _refusal = libsumo.TraCIException
 
     def __init__(self) -> None:
-        import libsumo
-
-        self.api = libsumo
+        self._api = libsumo
 
     def start(self, sumo_args: list[str], gui: bool = False) -> None:
         if gui:
             raise SumoStartError("--gui needs the traci backend (sumo-gui runs as its own process)")
         try:
-            self.api.start([binary("sumo"), *sumo_args])
-        except self.api.TraCIException as exc:
+            self._api.start([binary("sumo"), *sumo_args])
+        except self._api.TraCIException as exc:
             raise SumoStartError(f"SUMO did not start: {exc}") from None
-        self._routes = _Routes(self.api)
+        self._routes = _Routes(self._api)
 
     def step(self) -> None:
-        self.api.simulationStep()
-        self._routes.forget(self.api.simulation.getArrivedIDList())
-
-    def time_s(self) -> float:
-        return self.api.simulation.getTime()
+        self._api.simulationStep()
+        self._routes.forget(self._api.simulation.getArrivedIDList())
 
     def snapshot(self, with_routes: bool = True) -> Snapshot:
         """All vehicles; ``next_edge`` is read only ``with_routes`` (one more call each)."""
-        v = self.api.vehicle
+        v = self._api.vehicle
         ids = list(v.getIDList())
         nxt = self._routes.next_edge
         rows = [
@@ -120,19 +207,17 @@ class LibsumoBackend:
 
     def close(self) -> None:
         with contextlib.suppress(Exception):  # closing a simulation that failed to start
-            self.api.close()
+            self._api.close()
 
 
-class TraciBackend:
+class TraciBackend(_SumoApi):
     """SUMO in its own process over TraCI: started here, or attached to (``--attach PORT``)."""
 
     name = "traci"
     _labels = itertools.count()
+    _refusal = traci.TraCIException
 
     def __init__(self, attach_port: int | None = None, connect_retries: int = 60) -> None:
-        import traci
-        import traci.constants as tc
-
         self._traci = traci
         self._vars = (
             tc.VAR_POSITION,
@@ -145,13 +230,13 @@ class TraciBackend:
         self._attach_port = attach_port
         self._retries = connect_retries
         self._label = f"gameplan-sumo-{next(self._labels)}"
-        self.api: Any = None
+        self._api: Any = None
 
     def start(self, sumo_args: list[str], gui: bool = False) -> None:
         t = self._traci
         try:
             if self._attach_port is not None:
-                self.api = t.connect(
+                self._api = t.connect(
                     port=self._attach_port, numRetries=self._retries, label=self._label
                 )
             else:
@@ -160,26 +245,23 @@ class TraciBackend:
                     cmd += ["--start", "--quit-on-end"]
                 with contextlib.redirect_stdout(io.StringIO()):  # traci prints its retries
                     t.start(cmd, label=self._label, doSwitch=False, stdout=subprocess.DEVNULL)
-                self.api = t.getConnection(self._label)
+                self._api = t.getConnection(self._label)
         except (t.TraCIException, t.FatalTraCIError) as exc:
             raise SumoStartError(f"SUMO did not start or could not be reached: {exc}") from None
-        self._routes = _Routes(self.api)
-        self._subscribe(self.api.vehicle.getIDList())
+        self._routes = _Routes(self._api)
+        self._subscribe(self._api.vehicle.getIDList())
 
     def _subscribe(self, ids: Any) -> None:
         for vid in ids:
-            self.api.vehicle.subscribe(vid, self._vars)
+            self._api.vehicle.subscribe(vid, self._vars)
 
     def step(self) -> None:
-        self.api.simulationStep()
-        self._subscribe(self.api.simulation.getDepartedIDList())
-        self._routes.forget(self.api.simulation.getArrivedIDList())
-
-    def time_s(self) -> float:
-        return self.api.simulation.getTime()
+        self._api.simulationStep()
+        self._subscribe(self._api.simulation.getDepartedIDList())
+        self._routes.forget(self._api.simulation.getArrivedIDList())
 
     def snapshot(self, with_routes: bool = True) -> Snapshot:
-        results = self.api.vehicle.getAllSubscriptionResults()
+        results = self._api.vehicle.getAllSubscriptionResults()
         ids = sorted(results, key=self._order_key())
         p, s, a, ln, lp, ri = self._vars
         nxt = self._routes.next_edge
@@ -199,14 +281,14 @@ class TraciBackend:
     def _order_key(self):
         # the same vehicle order as libsumo's getIDList (insertion order), so both
         # backends give identical snapshots
-        order = {vid: k for k, vid in enumerate(self.api.vehicle.getIDList())}
+        order = {vid: k for k, vid in enumerate(self._api.vehicle.getIDList())}
         return order.__getitem__
 
     def close(self) -> None:
-        if self.api is not None:
+        if self._api is not None:
             with contextlib.suppress(Exception):  # the SUMO process may already be gone
-                self.api.close()
-            self.api = None
+                self._api.close()
+            self._api = None
 
 
 def make_backend(name: str, attach_port: int | None = None) -> Backend:
@@ -217,58 +299,3 @@ def make_backend(name: str, attach_port: int | None = None) -> Backend:
     if name == "traci":
         return TraciBackend(attach_port)
     raise SumoStartError(f"unknown backend {name!r} (libsumo or traci)")
-
-
-#: Duration of a controller hold [s]: until released.
-HOLD_DURATION_S = 1.0e6
-
-
-def _release(api: Any, vehicle: str) -> None:
-    """Resume a vehicle waiting at its hold; one still driving up to it has the pending
-    stop removed instead."""
-    try:
-        api.vehicle.resume(vehicle)
-    except Exception:  # noqa: BLE001 - not stopped yet (libsumo and traci raise different types)
-        api.vehicle.replaceStop(vehicle, 0, "")
-
-
-def apply_commands(api: Any, commands: list) -> list[tuple[object, str]]:
-    """Carry out controller commands; returns (command, error) for those SUMO refused
-    (e.g. a stop "too close to brake"), so the controller can be told."""
-    from .controller import HoldAtStopLine, Release, SetJunctionRisk, SetSpeed, SetSpeedMode
-
-    refused = []
-    for cmd in commands:
-        try:
-            if isinstance(cmd, HoldAtStopLine):
-                api.vehicle.setStop(
-                    cmd.vehicle,
-                    cmd.edge,
-                    pos=cmd.pos_m,
-                    laneIndex=cmd.lane_index,
-                    duration=HOLD_DURATION_S,
-                )
-            elif isinstance(cmd, Release):
-                _release(api, cmd.vehicle)
-            elif isinstance(cmd, SetSpeed):
-                api.vehicle.setSpeed(cmd.vehicle, cmd.speed_m_s)
-            elif isinstance(cmd, SetSpeedMode):
-                api.vehicle.setSpeedMode(cmd.vehicle, int(cmd.mode))
-            elif isinstance(cmd, SetJunctionRisk):
-                t = api.vehicletype
-                t.setParameter(
-                    cmd.vtype, "junctionModel.jmIgnoreFoeProb", f"{cmd.ignore_foe_prob:g}"
-                )
-                t.setParameter(
-                    cmd.vtype,
-                    "junctionModel.jmIgnoreJunctionFoeProb",
-                    f"{cmd.ignore_junction_foe_prob:g}",
-                )
-                api.vehicle.setImpatience(cmd.vehicle, cmd.impatience)
-            else:
-                raise TypeError(f"not a controller command: {cmd!r}")
-        except TypeError:
-            raise
-        except Exception as exc:  # noqa: BLE001 - libsumo and traci raise different types
-            refused.append((cmd, str(exc)))
-    return refused

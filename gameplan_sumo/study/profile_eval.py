@@ -11,13 +11,12 @@ across seeds.
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import math
-import multiprocessing
 import os
 import tempfile
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,21 +25,24 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .behavior import available_profiles, context_for, make_profile
-from .behavior.cmetric import DEFAULT_SCALES, DEFAULT_WEIGHTS, GRAPH_DEFAULT_WEIGHTS
-from .junctions import ActiveAgentIndex
-from .observation import Snapshot
-from .runner import PreparedRun, prepare_run, run
-from .scenario import Scenario, load_scenario
+from ..behavior import BehaviorProfile, available_profiles, context_for, make_profile
+from ..behavior.cmetric import DEFAULT_SCALES, DEFAULT_WEIGHTS, GRAPH_DEFAULT_WEIGHTS
+from ..config.loading import load_scenario
+from ..config.schema import Scenario
+from ..model.agents import ActiveAgentIndex
+from ..model.snapshot import Snapshot
+from ..run import PreparedRun, prepare_run, run
+from ..run.files import VEHICLES, write_atomic, write_json, write_parquet
+from ..sumo.binaries import sumo_version
+from .pool import local_executor
 from .stats import mean_ci
-from .sumo_tools import sumo_version
 
 
 @dataclass
 class ActivationRecorder:
     """Observer: updates every profile each step and records zeta at first activation."""
 
-    profiles: dict[str, Any]
+    profiles: dict[str, BehaviorProfile]
     index: ActiveAgentIndex
     window_s: float
     rows: list[dict] = field(default_factory=list)
@@ -49,9 +51,9 @@ class ActivationRecorder:
     @classmethod
     def for_run(cls, prep: PreparedRun, profile_names: Sequence[str]) -> ActivationRecorder:
         s = prep.scenario
-        context = context_for(prep.network, s)
+        context = context_for(prep.network, s.step_length_s, s.speed_limit_m_s)
         profiles = {name: make_profile(name, s.behavior, context) for name in profile_names}
-        index = ActiveAgentIndex(prep.network.junctions, s.deadlock.zone_length_m)
+        index = ActiveAgentIndex(prep.network.junctions.values(), s.control.zone_length_m)
         return cls(profiles, index, s.behavior.window_s)
 
     def observe(self, snap: Snapshot) -> None:
@@ -88,7 +90,7 @@ def score_run(
         out = keep_dir or Path(tmp)
         run(prep, out, observers=[recorder])
         truth = pd.read_parquet(
-            out / "vehicles.parquet",
+            out / VEHICLES,
             columns=["vehicle_id", "driver_class", "aggressive", "valuation"],
         )
     scored = pd.DataFrame(recorder.rows)
@@ -177,8 +179,7 @@ def evaluate(
     jobs = [(str(p), tuple(overrides), seed) for p in scenario_paths for seed in seeds]
     frames = []
     workers = workers or min(len(jobs), os.cpu_count() or 1)
-    ctx = multiprocessing.get_context("spawn")  # libsumo: one fresh simulation per process
-    with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+    with local_executor(workers)() as pool:
         futures = [pool.submit(_score_job, p, o, s, profiles) for p, o, s in jobs]
         for done, fut in enumerate(as_completed(futures), 1):
             frames.append(fut.result())
@@ -197,7 +198,7 @@ def evaluate(
             "sumo_version": sumo_version(),
             "step_length_s": sorted({s.step_length_s for s in scenarios}),
             "aggressive_share": sorted({s.drivers.aggressive_share for s in scenarios}),
-            "behavior": scenarios[0].behavior.__dict__,
+            "behavior": dataclasses.asdict(scenarios[0].behavior),
             "cmetric_weights": {**DEFAULT_WEIGHTS, **scenarios[0].behavior.weights},
             "cmetric_graph_weights": {
                 **GRAPH_DEFAULT_WEIGHTS,
@@ -211,19 +212,10 @@ def evaluate(
         },
         "results": summarise(scored, profiles),
     }
-    _write_atomic(out_dir / "scores.parquet", lambda p: scored.to_parquet(p, index=False))
-    _write_atomic(out_dir / "zeta_by_class.png", lambda p: plot_distributions(scored, profiles, p))
-    _write_atomic(
-        out_dir / "profile_eval.json",
-        lambda p: p.write_text(json.dumps(doc, indent=2, default=str) + "\n", encoding="utf-8"),
-    )
+    write_parquet(out_dir / "scores.parquet", scored)
+    write_atomic(out_dir / "zeta_by_class.png", lambda p: plot_distributions(scored, profiles, p))
+    write_json(out_dir / "profile_eval.json", doc)
     return doc
-
-
-def _write_atomic(path: Path, write: Callable[[Path], Any]) -> None:
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    write(tmp)
-    os.replace(tmp, path)
 
 
 def plot_distributions(scored: pd.DataFrame, profiles: Sequence[str], path: Path) -> None:

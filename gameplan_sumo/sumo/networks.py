@@ -15,8 +15,9 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from .scenario import Scenario, ScenarioError
-from .sumo_tools import binary, sumo_version
+from ..config.bundled import package_data_dir
+from ..model.errors import ScenarioError
+from .binaries import binary, sumo_version
 
 #: Options every bundled network is built with (internal links stay on: junction
 #: collisions are undetectable without them).
@@ -86,15 +87,6 @@ BUNDLED: dict[str, NetworkSource] = {
 }
 
 
-def package_data_dir(kind: str) -> Path:
-    """Folder of bundled ``networks`` or ``scenarios``: inside an installed wheel, or the checkout."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "_bundled" / kind, here.parent / kind):
-        if candidate.is_dir():
-            return candidate
-    raise FileNotFoundError(f"bundled {kind} folder not found next to {here}")
-
-
 def cache_dir() -> Path:
     env = os.environ.get("GAMEPLAN_SUMO_CACHE")
     base = Path(env) if env else Path.home() / ".cache" / "gameplan-sumo"
@@ -154,16 +146,17 @@ def build_network(name: str, out_dir: Path | None = None) -> Path:
     return target
 
 
-def resolve_network(scenario: Scenario) -> Path:
-    """Path of the scenario's ``.net.xml``: a bundled build, or the user's file (checked to exist)."""
-    if scenario.network in BUNDLED:
-        return build_network(scenario.network)
-    path = Path(scenario.network).expanduser()
-    if not path.is_absolute() and scenario.base_dir and (Path(scenario.base_dir) / path).exists():
-        path = Path(scenario.base_dir) / path
+def resolve_network(network: str, base_dir: str | None = None) -> Path:
+    """Path of a scenario's ``network``: a bundled build, or the user's file (relative to the
+    scenario's folder ``base_dir``; checked to exist)."""
+    if network in BUNDLED:
+        return build_network(network)
+    path = Path(network).expanduser()
+    if not path.is_absolute() and base_dir and (Path(base_dir) / path).exists():
+        path = Path(base_dir) / path
     if not path.exists():
         raise ScenarioError(
-            f"network: {scenario.network!r} is neither a bundled network "
+            f"network: {network!r} is neither a bundled network "
             f"({', '.join(BUNDLED)}) nor an existing file"
         )
     if not path.name.endswith((".net.xml", ".net.xml.gz")):

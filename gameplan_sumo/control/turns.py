@@ -24,16 +24,17 @@ on the junction.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
+from ..model.agents import ActiveAgentIndex
+from ..model.commands import Command, HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
+from ..model.network import JunctionModel
+from ..model.snapshot import Snapshot
 from .auction import AuctionResult, run_auction
 from .bidding import Bidder
-from .controller import Command, HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
-from .junctions import JunctionModel, internal_lane_junction
-from .observation import Snapshot
-from .scenario import ControlConfig
+from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
+from .settings import ControlConfig
 
 
 @dataclass
@@ -73,27 +74,27 @@ class TurnController:
         self.concurrent = concurrent
         self.rng = rng
         self.junctions = {jid: _Junction(j) for jid, j in junctions.items()}
-        self._lane = {
-            lane: (jid, length)
-            for jid, j in junctions.items()
-            for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
-        }
+        self.agents_index = ActiveAgentIndex(junctions.values(), settings.zone_length_m)
+        self._lane = self.agents_index.lanes
         self._via = {
             link.via_lane: (jid, link.index) for jid, j in junctions.items() for link in j.links
         }
         #: Every incoming lane of a controlled junction (where drivers meet the controller).
         self.controlled_lanes = frozenset(self._lane)
         self._next_auction = 0
-        #: One dict per auction (the evaluation side adds valuations, welfare, outcomes).
-        self.auction_log: list[dict[str, Any]] = []
-        #: One dict per release: auction, vehicle, time, forced by the watchdog or not.
-        self.release_log: list[dict[str, Any]] = []
-        #: One dict per vehicle entering a junction: when it became active, when it went,
-        #: and how (released, forced by the watchdog, defected, unheld flowing traffic).
-        self.crossing_log: list[dict[str, Any]] = []
+        #: What the controller did (the evaluation side adds valuations, welfare, outcomes).
+        self.events = ControllerEvents()
         self.defected: set[str] = set()
 
-    # -- what drivers are told ----------------------------------------------------------
+    # -- what drivers are told (the TurnOrderControl interface) ---------------------------
+
+    @property
+    def junction_ids(self) -> tuple[str, ...]:
+        return tuple(self.junctions)
+
+    def movement(self, junction: str, lane: str, next_edge: str) -> int | None:
+        link = self.junctions[junction].model.link_for(lane, next_edge)
+        return link.index if link else None
 
     def turn_order(self, jid: str) -> tuple[str, ...]:
         """The current turn order at ``jid`` (vehicles still waiting, first to go first)."""
@@ -118,35 +119,21 @@ class TurnController:
         self.defected.add(vehicle)
         self._log_crossing(j, vehicle, now_s, "defected")
 
-    def _log_crossing(self, j: _Junction, v: str, now: float, how: str) -> None:
-        self.crossing_log.append(
-            {
-                "junction": j.model.id,
-                "vehicle": v,
-                "how": how,
-                "go_s": now,
-                "active_s": j.active_since.get(v, now),
-            }
+    def _log_crossing(self, j: _Junction, v: str, now: float, how: EntryKind) -> None:
+        self.events.entries.append(
+            JunctionEntry(j.model.id, v, how, now, j.active_since.get(v, now))
         )
 
     # -- the step --------------------------------------------------------------------------
 
     def decide(self, snap: Snapshot) -> list[Command]:
         self.bidder.observe(snap)
-        lanes: dict[str, dict[str, list[int]]] = {jid: {} for jid in self.junctions}
-        inside: dict[str, list[int]] = {jid: [] for jid in self.junctions}
-        for i, lane in enumerate(snap.lane):
-            hit = self._lane.get(lane)
-            if hit is not None:
-                lanes[hit[0]].setdefault(lane, []).append(i)
-                continue
-            jid = internal_lane_junction(lane)
-            if jid in inside:
-                inside[jid].append(i)
+        traffic = self.agents_index.traffic(snap)
         in_network = set(snap.ids)
         commands: list[Command] = []
         for jid, j in self.junctions.items():
-            commands += self._junction_step(j, snap, lanes[jid], inside[jid], in_network)
+            t = traffic[jid]
+            commands += self._junction_step(j, snap, t.on_lanes, t.inside, in_network)
         return commands
 
     def _junction_step(
@@ -157,7 +144,7 @@ class TurnController:
         inside: list[int],
         in_network: set[str],
     ) -> list[Command]:
-        s, model, now = self.settings, j.model, snap.time_s
+        model, now = j.model, snap.time_s
         cmds: list[Command] = []
         present = {snap.ids[i] for idx in on_lanes.values() for i in idx} | {
             snap.ids[i] for i in inside
@@ -184,16 +171,16 @@ class TurnController:
                 j.last_progress_s = now
                 self._log_crossing(j, v, now, "unheld")
         # 3. holds, zone entries, active agents
+        index = self.agents_index
         leads: dict[str, int] = {}
         for lane, idx in on_lanes.items():
-            length = self._lane[lane][1]
             flowing = lane in model.flowing_lanes
-            lead = max(idx, key=lambda i: snap.lane_pos_m[i])
+            lead = index.lead(snap, idx)
             for i in idx:
                 v = snap.ids[i]
                 if v in j.released:
                     continue
-                if length - snap.lane_pos_m[i] <= s.zone_length_m:
+                if index.in_zone(lane, snap.lane_pos_m[i]):
                     j.zone_entry_s.setdefault(v, now)
                 if not flowing and v not in j.held:
                     cmds.append(
@@ -201,7 +188,7 @@ class TurnController:
                     )
                     j.held.add(v)
             v = snap.ids[lead]
-            if v not in j.released and length - snap.lane_pos_m[lead] <= s.zone_length_m:
+            if v not in j.released and index.in_zone(lane, snap.lane_pos_m[lead]):
                 leads[v] = lead
                 j.active_since.setdefault(v, now)
         # 4. a new auction when the set of active agents changes
@@ -241,19 +228,19 @@ class TurnController:
         j.result = run_auction(bids, self.rng)
         j.auction_id = self._next_auction
         self._next_auction += 1
-        self.auction_log.append(
-            {
-                "auction_id": j.auction_id,
-                "junction": j.model.id,
-                "time_s": now,
-                "strategy": self.strategy,
-                "concurrent": self.concurrent,
-                "order": list(j.result.order),
-                "bids": j.result.bids.tolist(),
-                "slot_quality": j.result.slot_quality.tolist(),
-                "payments": j.result.payments.tolist(),
-                "released_before": sorted(j.released),
-            }
+        self.events.auctions.append(
+            AuctionHeld(
+                auction_id=j.auction_id,
+                junction=j.model.id,
+                time_s=now,
+                strategy=self.strategy,
+                concurrent=self.concurrent,
+                order=j.result.order,
+                bids=tuple(j.result.bids.tolist()),
+                slot_quality=tuple(j.result.slot_quality.tolist()),
+                payments=tuple(j.result.payments.tolist()),
+                released_before=tuple(sorted(j.released)),
+            )
         )
 
     def _movement(self, j: _Junction, snap: Snapshot, i: int) -> int | None:
@@ -344,15 +331,7 @@ class TurnController:
         j.last_progress_s = now
         self._log_crossing(j, v, now, "forced" if forced else "released")
         self.bidder.on_release(v, j.result)
-        self.release_log.append(
-            {
-                "auction_id": j.auction_id,
-                "junction": j.model.id,
-                "vehicle": v,
-                "time_s": now,
-                "forced": forced,
-            }
-        )
+        self.events.releases.append(VehicleReleased(j.auction_id, j.model.id, v, now, forced))
         # forced by the watchdog: with SUMO's own checks, as nobody arranged a free path for it
         mode = SpeedMode.default() if forced else SpeedMode.released()
         return [Release(v), SetSpeedMode(v, mode)]

@@ -1,17 +1,15 @@
-"""The controller seam: read a snapshot each step, decide, return commands for vehicles.
+"""What may be asked of a vehicle: plain command objects, carried out by a backend.
 
-A controller sees only :class:`~gameplan_sumo.observation.Snapshot` (what sensors see)
-and returns plain command objects; the backend carries them out. Controllers never hold
-a SUMO connection, so the same decision logic can run on observations from anywhere.
+A controller returns these from what it saw in a :class:`~gameplan_sumo.model.snapshot.Snapshot`;
+the SUMO adapter (or any other) applies them and reports each one it could not carry out as
+a :class:`CommandRefused`. No command holds a connection, so the same decisions can be
+applied to SUMO, another simulator or a roadside unit.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntFlag
-from typing import Protocol
-
-from .observation import Snapshot
 
 
 class SpeedMode(IntFlag):
@@ -90,7 +88,10 @@ class SetJunctionRisk:
 Command = HoldAtStopLine | Release | SetSpeed | SetSpeedMode | SetJunctionRisk
 
 
-class Controller(Protocol):
-    """A junction controller. ``decide`` is called once per simulation step."""
+@dataclass(frozen=True)
+class CommandRefused:
+    """A command the simulator would not carry out (e.g. a stop "too close to brake")."""
 
-    def decide(self, snapshot: Snapshot) -> list[Command]: ...
+    command: Command
+    #: The simulator's own message.
+    reason: str

@@ -22,14 +22,30 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
-from .controller import Command, Release, SetJunctionRisk, SetSpeedMode, SpeedMode
+from ..control.events import TurnOrderControl
+from ..model.commands import Command, Release, SetJunctionRisk, SetSpeedMode, SpeedMode
+from ..model.snapshot import Snapshot
 from .demand import vtype_id
-from .observation import Snapshot
-from .scenario import IncentiveConfig
+from .settings import IncentiveConfig
+
+
+@dataclass(frozen=True)
+class Defection:
+    """A held driver who broke form (drivers' side: it knows the valuations)."""
+
+    time_s: float
+    vehicle: str
+    junction: str
+    #: The auction in force at the junction when it went.
+    auction_id: int
+    #: A driver with a lower valuation that was ranked ahead of it.
+    envied: str
+    #: How long it had waited as a held agent [s].
+    waited_s: float
+    valuation: float
 
 
 @dataclass
@@ -46,16 +62,15 @@ class Drivers:
     #: vehicle -> vehicles ranked ahead of it while it waited
     ranked_ahead: dict[str, set[str]] = field(default_factory=dict)
     complying: set[str] = field(default_factory=set)
-    #: One dict per defection: time, vehicle, junction, auction, envied vehicle, waited time.
-    log: list[dict[str, Any]] = field(default_factory=list)
+    defections: list[Defection] = field(default_factory=list)
 
-    def step(self, snap: Snapshot, controller: Any) -> list[Command]:
+    def step(self, snap: Snapshot, controller: TurnOrderControl) -> list[Command]:
         cmds = self._comply(snap, controller)
         if self.defect:
             cmds += self._defect(snap, controller)
         return cmds
 
-    def _comply(self, snap: Snapshot, controller: Any) -> list[Command]:
+    def _comply(self, snap: Snapshot, controller: TurnOrderControl) -> list[Command]:
         cmds: list[Command] = []
         lanes = controller.controlled_lanes
         for v, lane in zip(snap.ids, snap.lane, strict=True):
@@ -66,11 +81,11 @@ class Drivers:
             self.complying &= set(snap.ids)
         return cmds
 
-    def _defect(self, snap: Snapshot, controller: Any) -> list[Command]:
+    def _defect(self, snap: Snapshot, controller: TurnOrderControl) -> list[Command]:
         now, cmds = snap.time_s, []
         index = {v: i for i, v in enumerate(snap.ids)}
         held_now = set()
-        for jid in controller.junctions:
+        for jid in controller.junction_ids:
             order = controller.turn_order(jid)
             for v in controller.held_agents(jid):
                 held_now.add(v)
@@ -93,22 +108,13 @@ class Drivers:
                 i = index.get(v)
                 link = None
                 if i is not None:
-                    model = controller.junctions[jid].model
-                    found = model.link_for(
-                        snap.lane[i], snap.next_edge[i] if snap.next_edge else ""
-                    )
-                    link = found.index if found else None
+                    nxt = snap.next_edge[i] if snap.next_edge else ""
+                    link = controller.movement(jid, snap.lane[i], nxt)
                 controller.note_defection(v, jid, link, now)
-                self.log.append(
-                    {
-                        "time_s": now,
-                        "vehicle": v,
-                        "junction": jid,
-                        "auction_id": controller.auction_of(jid),
-                        "envied": envied[0],
-                        "waited_s": round(waited, 3),
-                        "valuation": vi,
-                    }
+                self.defections.append(
+                    Defection(
+                        now, v, jid, controller.auction_of(jid), envied[0], round(waited, 3), vi
+                    )
                 )
                 cmds += [Release(v), SetSpeedMode(v, SpeedMode.defector())]
         for v in [v for v in self.waiting_since if v not in held_now]:

@@ -16,9 +16,9 @@ from typing import Protocol
 
 import numpy as np
 
+from ..behavior import BehaviorProfile
+from ..model.snapshot import Snapshot
 from .auction import AuctionResult
-from .behavior import BehaviorProfile
-from .observation import Snapshot
 
 
 class Bidder(Protocol):

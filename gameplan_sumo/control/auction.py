@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .behavior import rank_descending
+from ..behavior import rank_descending
 
 
 def slot_qualities(n: int) -> np.ndarray:

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .junctions import ActiveAgentIndex, JunctionModel, internal_lane_junction
-from .observation import Snapshot
+from ..model.agents import ActiveAgentIndex
+from ..model.network import JunctionModel, internal_lane_junction
+from ..model.snapshot import Snapshot
 
 
 @dataclass
@@ -45,7 +46,7 @@ class DeadlockDetector:
     events: list[DeadlockEvent] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self._index = ActiveAgentIndex(self.junctions, self.zone_length_m)
+        self._index = ActiveAgentIndex(self.junctions.values(), self.zone_length_m)
         self._state = {j: _JunctionState() for j in self.junctions}
 
     def update(self, snap: Snapshot) -> list[DeadlockEvent]:

@@ -9,13 +9,19 @@ and deadlocks (the detector).
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
 
-from .junctions import internal_lane_junction
+from ..control.deadlock import DeadlockEvent
+from ..control.events import ControllerEvents, JunctionEntry
+from ..drivers.reactions import Defection
+from ..model.network import internal_lane_junction
+from ..sumo.outputs import Collision
+from .summary import ControlFigures
 
 COLUMNS = [
     "auction_id",
@@ -48,12 +54,20 @@ def _in_force(auctions: pd.DataFrame, junction: str, time_s: float) -> int | Non
 
 
 def auction_records(
-    controller: Any, drivers: Any, truth: pd.DataFrame, collisions: list, deadlocks: list
+    events: ControllerEvents,
+    defections: Sequence[Defection],
+    controlled: Sequence[str],
+    truth: pd.DataFrame,
+    collisions: Sequence[Collision],
+    deadlocks: Sequence[DeadlockEvent],
 ) -> pd.DataFrame:
-    """One row per auction (see COLUMNS); list-valued columns are aligned with ``order``."""
-    log = pd.DataFrame(controller.auction_log)
+    """One row per auction (see COLUMNS); list-valued columns are aligned with ``order``.
+    ``controlled``: the junctions under control (outcomes elsewhere are not attributed)."""
+    log = pd.DataFrame([dataclasses.asdict(a) for a in events.auctions])
     if log.empty:
         return pd.DataFrame(columns=COLUMNS)
+    for column in ("order", "bids", "slot_quality", "payments", "released_before"):
+        log[column] = log[column].map(list)
     log = log.sort_values(["time_s", "auction_id"], kind="stable").reset_index(drop=True)
     valuation = dict(zip(truth["vehicle_id"], truth["valuation"], strict=True))
     vals, utils, welfare, best = [], [], [], []
@@ -73,9 +87,9 @@ def auction_records(
 
     released: dict[int, list[str]] = {}
     forced: dict[int, int] = {}
-    for r in controller.release_log:
-        released.setdefault(r["auction_id"], []).append(r["vehicle"])
-        forced[r["auction_id"]] = forced.get(r["auction_id"], 0) + int(r["forced"])
+    for r in events.releases:
+        released.setdefault(r.auction_id, []).append(r.vehicle)
+        forced[r.auction_id] = forced.get(r.auction_id, 0) + int(r.forced)
     log["released"] = log["auction_id"].map(lambda a: released.get(a, []))
     log["forced_releases"] = log["auction_id"].map(lambda a: forced.get(a, 0))
 
@@ -87,50 +101,51 @@ def auction_records(
                 out[a] = out.get(a, 0) + 1
         return out
 
-    defections = count([(d["junction"], d["time_s"]) for d in (drivers.log if drivers else [])])
+    went = count([(d.junction, d.time_s) for d in defections])
     on_junction = [(internal_lane_junction(c.lane), c.time_s) for c in collisions]
-    crashes = count([(j, t) for j, t in on_junction if j in controller.junctions])
-    locks = count(
-        [(e.junction, e.start_s) for e in deadlocks if e.junction in controller.junctions]
-    )
-    for name, counts in (("defections", defections), ("collisions", crashes), ("deadlocks", locks)):
+    crashes = count([(j, t) for j, t in on_junction if j in controlled])
+    locks = count([(e.junction, e.start_s) for e in deadlocks if e.junction in controlled])
+    for name, counts in (("defections", went), ("collisions", crashes), ("deadlocks", locks)):
         log[name] = log["auction_id"].map(lambda a, c=counts: c.get(a, 0)).astype(int)
     return log[COLUMNS]
 
 
 def time_welfare(
-    crossings: list[dict[str, Any]], valuations: dict[str, float], turn_time_s: float = 1.0
+    entries: Sequence[JunctionEntry], valuations: dict[str, float], turn_time_s: float = 1.0
 ) -> float | None:
     """Mean over vehicles of v_i / t_i, the paper's time reward weighted by the hidden
     valuation: t_i is the time from becoming an active agent until entering the junction,
     plus ``turn_time_s``. The same vehicles for the same seed whatever the strategy, so it
     compares strategies on the same runs (per-auction welfare does not: auctions differ)."""
     values = [
-        valuations[c["vehicle"]] / (c["go_s"] - c["active_s"] + turn_time_s)
-        for c in crossings
-        if c["vehicle"] in valuations and c["how"] != "unheld"
+        valuations[e.vehicle] / (e.go_s - e.active_s + turn_time_s)
+        for e in entries
+        if e.vehicle in valuations and e.how != "unheld"
     ]
     return round(float(np.mean(values)), 6) if values else None
 
 
-def auction_metrics(
-    auctions: pd.DataFrame, state: Any, collisions: int, valuations: dict[str, float]
-) -> dict[str, Any]:
-    """Run-level figures of a controlled run, for summary.json."""
+def control_figures(
+    auctions: pd.DataFrame,
+    events: ControllerEvents,
+    defections: int,
+    refused_commands: int,
+    collisions: int,
+    valuations: dict[str, float],
+) -> ControlFigures:
+    """Run-level figures of a controlled run (``auctions``: the table of :func:`auction_records`)."""
     n = len(auctions)
-    drivers = state.drivers
     contested = auctions[auctions["order"].apply(len) >= 2] if n else auctions
-    return {
-        "auctions": n,
-        "defections": len(drivers.log) if drivers else 0,
-        "forced_releases": int(auctions["forced_releases"].sum()) if n else 0,
-        "refused_commands": state.refused_commands,
-        "mean_welfare": round(float(auctions["welfare"].mean()), 6) if n else None,
-        "time_welfare": time_welfare(state.controller.crossing_log, valuations),
-        # welfare / the welfare of ordering by true valuation, over auctions of >= 2 agents
-        "contested_auctions": len(contested),
-        "welfare_efficiency": round(float(contested["welfare_efficiency"].mean()), 6)
+    return ControlFigures(
+        auctions=n,
+        defections=defections,
+        forced_releases=int(auctions["forced_releases"].sum()) if n else 0,
+        refused_commands=refused_commands,
+        mean_welfare=round(float(auctions["welfare"].mean()), 6) if n else None,
+        time_welfare=time_welfare(events.entries, valuations),
+        contested_auctions=len(contested),
+        welfare_efficiency=round(float(contested["welfare_efficiency"].mean()), 6)
         if len(contested)
         else None,
-        "collisions_per_100_auctions": round(100.0 * collisions / n, 4) if n else None,
-    }
+        collisions_per_100_auctions=round(100.0 * collisions / n, 4) if n else None,
+    )

@@ -1,0 +1,107 @@
+"""Range and consistency checks of a scenario, and the names it gives (strategies, profiles)."""
+
+from __future__ import annotations
+
+from ..behavior import INDICATORS, available_profiles
+from ..control import available_strategies
+from ..model.errors import ScenarioError
+from .schema import SCHEMA_VERSION, Scenario
+from .units import parse_speed
+
+
+def check_values(s: Scenario) -> None:
+    """Range and consistency checks; each error starts with the dotted key."""
+
+    def need(ok: bool, key: str, msg: str) -> None:
+        if not ok:
+            raise ScenarioError(f"{key}: {msg}")
+
+    need(
+        s.schema_version == SCHEMA_VERSION,
+        "schema_version",
+        f"this version of gameplan-sumo reads schema {SCHEMA_VERSION}, got {s.schema_version}",
+    )
+    need(
+        s.strategy in available_strategies(),
+        "strategy",
+        f"unknown strategy {s.strategy!r} (available: {', '.join(available_strategies())})",
+    )
+    need(bool(s.network.strip()), "network", "must name a bundled network or a .net.xml file")
+    need(
+        s.junctions == "auto" or len(s.junctions) > 0, "junctions", "give at least one id, or auto"
+    )
+    need(s.seed >= 0, "seed", f"must be >= 0, got {s.seed}")
+    need(s.duration_s > 0, "duration_s", f"must be > 0, got {s.duration_s}")
+    need(s.drain_s >= 0, "drain_s", f"must be >= 0, got {s.drain_s}")
+    need(0 < s.step_length_s <= 1.0, "step_length_s", f"must be in (0, 1] s, got {s.step_length_s}")
+    if s.speed_limit is not None:
+        try:
+            parse_speed(s.speed_limit)
+        except ValueError as exc:
+            raise ScenarioError(f"speed_limit: {exc}") from None
+    d = s.demand
+    rates = d.veh_per_hour if isinstance(d.veh_per_hour, dict) else {"": d.veh_per_hour}
+    for edge, rate in rates.items():
+        key = f"demand.veh_per_hour.{edge}" if edge else "demand.veh_per_hour"
+        need(rate >= 0, key, f"flows must be >= 0 veh/h, got {rate}")
+    need(
+        d.episode_vehicles >= 1,
+        "demand.episode_vehicles",
+        f"must be >= 1, got {d.episode_vehicles}",
+    )
+    need(d.episode_count >= 1, "demand.episode_count", f"must be >= 1, got {d.episode_count}")
+    need(d.episode_interval_s > 0, "demand.episode_interval_s", "must be > 0")
+    need(d.episode_jitter_s >= 0, "demand.episode_jitter_s", "must be >= 0")
+    share = s.drivers.aggressive_share
+    need(0.0 <= share <= 1.0, "drivers.aggressive_share", f"must be in [0, 1], got {share}")
+    count = s.drivers.aggressive_count
+    need(count is None or count >= 0, "drivers.aggressive_count", f"must be >= 0, got {count}")
+    if count is not None and d.mode == "episode":
+        need(
+            count <= d.episode_vehicles,
+            "drivers.aggressive_count",
+            f"{count} aggressive drivers per episode but only {d.episode_vehicles} vehicles in one",
+        )
+    dl = s.deadlock
+    need(dl.standstill_s is None or dl.standstill_s > 0, "deadlock.standstill_s", "must be > 0")
+    need(dl.speed_threshold_m_s >= 0, "deadlock.speed_threshold_m_s", "must be >= 0")
+    b = s.behavior
+    need(
+        b.profile in available_profiles(),
+        "behavior.profile",
+        f"unknown profile {b.profile!r} (available: {', '.join(available_profiles())})",
+    )
+    need(b.window_s > 0, "behavior.window_s", f"must be > 0, got {b.window_s}")
+    need(b.window_s >= 2 * s.step_length_s, "behavior.window_s", "must cover at least two steps")
+    need(b.radius_m > 0, "behavior.radius_m", f"must be > 0, got {b.radius_m}")
+    need(b.smoothing_s >= 0, "behavior.smoothing_s", f"must be >= 0, got {b.smoothing_s}")
+    need(b.closeness_noise_per_s >= 0, "behavior.closeness_noise_per_s", "must be >= 0")
+    need(b.overspeed_threshold >= 0, "behavior.overspeed_threshold", "must be >= 0")
+    for section in ("weights", "scales"):
+        for name, value in getattr(b, section).items():
+            key = f"behavior.{section}.{name}"
+            need(name in INDICATORS, key, f"unknown indicator (known: {', '.join(INDICATORS)})")
+            need(
+                value > 0 if section == "scales" else value >= 0,
+                key,
+                f"must be {'> 0' if section == 'scales' else '>= 0'}, got {value}",
+            )
+    c = s.control
+    need(c.zone_length_m > 0, "control.zone_length_m", f"must be > 0, got {c.zone_length_m}")
+    need(c.stop_before_end_m >= 0, "control.stop_before_end_m", "must be >= 0")
+    need(c.watchdog_s > 0, "control.watchdog_s", f"must be > 0, got {c.watchdog_s}")
+    need(0 < c.yield_speed_factor <= 1, "control.yield_speed_factor", "must be in (0, 1]")
+    need(c.min_yield_speed_m_s >= 0, "control.min_yield_speed_m_s", "must be >= 0")
+    need(c.merge_gap_s >= 0, "control.merge_gap_s", "must be >= 0")
+    need(
+        0 <= c.wallet_min <= c.wallet_max,
+        "control.wallet_min",
+        "need 0 <= wallet_min <= wallet_max",
+    )
+    need(0 < c.bid_share <= 1, "control.bid_share", "must be in (0, 1]")
+    need(c.subsidy_per_s >= 0, "control.subsidy_per_s", "must be >= 0")
+    i = s.incentive
+    need(i.base_rate_per_s >= 0, "incentive.base_rate_per_s", "must be >= 0")
+    need(i.wait_scale_s > 0, "incentive.wait_scale_s", "must be > 0")
+    for opt in s.sumo.options:
+        need(not opt.startswith("-"), f"sumo.options.{opt}", "write option names without dashes")

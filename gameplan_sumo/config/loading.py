@@ -1,0 +1,174 @@
+"""Reading scenario files: YAML into the typed schema, with errors that name the key and line.
+
+``load_scenario`` reads a file (or a bundled scenario by name), applies ``--set key=value``
+overrides and returns a frozen :class:`~gameplan_sumo.config.schema.Scenario`, or raises
+:class:`~gameplan_sumo.model.errors.ScenarioError` with one line naming the offending key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from pathlib import Path
+from typing import Any, Literal, Union
+
+import yaml
+
+from ..model.errors import ScenarioError
+from .bundled import resolve_scenario
+from .checks import check_values
+from .schema import Scenario
+
+
+def load_scenario(scenario: str | Path, overrides: typing.Sequence[str] = ()) -> Scenario:
+    """Read a scenario (a file, or the name of a bundled one), apply ``key=value``
+    overrides, validate, and return it."""
+    path = resolve_scenario(scenario)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
+    return scenario_from_text(text, overrides, source=path)
+
+
+def scenario_from_text(
+    text: str, overrides: typing.Sequence[str] = (), source: Path | None = None
+) -> Scenario:
+    where = f"{source}: " if source else ""
+    try:
+        raw = yaml.safe_load(text)
+        lines = _key_lines(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" (line {mark.line + 1})" if mark else ""
+        raise ScenarioError(f"{where}not valid YAML{at}: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}a scenario must be a mapping of keys to values")
+    raw.setdefault("name", source.stem if source else "scenario")
+    for item in overrides:
+        _apply_override(raw, item)
+    if source is not None:
+        raw["base_dir"] = str(source.parent.resolve())
+    try:
+        scenario = _build(Scenario, raw, "")
+        check_values(scenario)
+    except ScenarioError as exc:
+        key = str(exc).split(":", 1)[0]
+        overridden = {item.partition("=")[0].strip() for item in overrides}
+        if key in overridden:
+            at = " (set by an override)"
+        else:
+            at = f" (line {lines[key]})" if key in lines else ""
+        raise ScenarioError(f"{where}{exc}{at}") from None
+    return scenario
+
+
+def _apply_override(raw: dict, item: str) -> None:
+    """Set ``a.b.c=value`` in ``raw``; the value is read as YAML (``0.5``, ``null``, ``[C]``)."""
+    key, sep, text = item.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ScenarioError(f"--set {item!r}: expected key=value")
+    try:
+        value = yaml.safe_load(text) if text.strip() else ""
+    except yaml.YAMLError:
+        value = text
+    node = raw
+    parts = key.split(".")
+    for part in parts[:-1]:
+        child = node.get(part)
+        if child is None:
+            child = node[part] = {}
+        if not isinstance(child, dict):
+            raise ScenarioError(
+                f"{key}: cannot set a field inside {part!r}, which is not a section"
+            )
+        node = child
+    node[parts[-1]] = value
+
+
+def _key_lines(text: str) -> dict[str, int]:
+    """Map dotted keys to their 1-based line in the YAML text."""
+    lines: dict[str, int] = {}
+
+    def walk(node: yaml.Node | None, prefix: str) -> None:
+        if isinstance(node, yaml.MappingNode):
+            for key_node, value_node in node.value:
+                key = f"{prefix}.{key_node.value}" if prefix else str(key_node.value)
+                lines[key] = key_node.start_mark.line + 1
+                walk(value_node, key)
+
+    walk(yaml.compose(text, Loader=yaml.SafeLoader), "")
+    return lines
+
+
+def _build(cls: type, data: Any, prefix: str) -> Any:
+    """Build dataclass ``cls`` from a mapping, checking unknown keys and types."""
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"{prefix.rstrip('.') or 'scenario'}: expected a section (mapping), got {data!r}"
+        )
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(map(str, data)) - set(fields))
+    if unknown:
+        key = f"{prefix}{unknown[0]}"
+        raise ScenarioError(f"{key}: unknown key (known here: {', '.join(sorted(fields))})")
+    kwargs = {}
+    for name, f in fields.items():
+        key = f"{prefix}{name}"
+        if name not in data:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ScenarioError(f"{key}: required key is missing")
+            continue
+        kwargs[name] = _convert(data[name], hints[name], key)
+    return cls(**kwargs)
+
+
+def _convert(value: Any, hint: Any, key: str) -> Any:
+    origin = typing.get_origin(hint)
+    args = typing.get_args(hint)
+    if dataclasses.is_dataclass(hint):
+        return _build(hint, value, f"{key}.")
+    if origin in (Union, types.UnionType):
+        errors = []
+        for option in args:
+            try:
+                return _convert(value, option, key)
+            except ScenarioError as exc:
+                errors.append(str(exc).split(": ", 1)[-1])
+        raise ScenarioError(f"{key}: " + " or ".join(dict.fromkeys(errors)))
+    if origin is Literal:
+        if value in args:
+            return value
+        raise ScenarioError(f"{key}: must be one of {', '.join(map(repr, args))}, got {value!r}")
+    if hint is type(None):
+        if value is None:
+            return None
+        raise ScenarioError(f"{key}: expected null, got {value!r}")
+    if origin is list:
+        if not isinstance(value, list):
+            raise ScenarioError(f"{key}: expected a list, got {value!r}")
+        return [_convert(v, args[0], f"{key}[{i}]") for i, v in enumerate(value)]
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise ScenarioError(f"{key}: expected a mapping, got {value!r}")
+        return {str(k): _convert(v, args[1], f"{key}.{k}") for k, v in value.items()}
+    if hint is bool:
+        if isinstance(value, bool):
+            return value
+        raise ScenarioError(f"{key}: expected true or false, got {value!r}")
+    if hint is int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        raise ScenarioError(f"{key}: expected an integer, got {value!r}")
+    if hint is float:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+        raise ScenarioError(f"{key}: expected a number, got {value!r}")
+    if hint is str:
+        if isinstance(value, str):
+            return value
+        raise ScenarioError(f"{key}: expected a string, got {value!r}")
+    raise TypeError(f"unsupported schema type {hint!r} for {key}")  # a bug in the schema

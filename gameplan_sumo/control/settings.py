@@ -1,0 +1,31 @@
+"""Settings of the junction controller (the scenario's ``control:`` section)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """Junction controller (auction strategies), see ``gameplan_sumo/control/turns.py``."""
+
+    #: Lead vehicles this close to the stop line are active agents [m]: the one control
+    #: zone of the controller, the deadlock detector and profile evaluation.
+    zone_length_m: float = 50.0
+    #: Hold vehicles this far before the end of their incoming lane [m].
+    stop_before_end_m: float = 1.0
+    #: Release the first waiting agent when nothing moved at a junction for this long [s].
+    watchdog_s: float = 20.0
+    #: Flowing traffic (ring, main road) that must yield slows to this share of its speed...
+    yield_speed_factor: float = 0.5
+    #: ...but not below this [m/s].
+    min_yield_speed_m_s: float = 5.0
+    #: Merging into flowing traffic only when no conflicting vehicle is this close in time [s].
+    merge_gap_s: float = 3.0
+    #: Economic auction: initial wallets drawn uniformly in [wallet_min, wallet_max] [credits].
+    wallet_min: float = 50.0
+    wallet_max: float = 150.0
+    #: Economic auction: share of its wallet a driver bids.
+    bid_share: float = 0.1
+    #: Economic auction: system-wallet credits added per second a lead has waited.
+    subsidy_per_s: float = 0.5

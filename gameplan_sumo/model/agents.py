@@ -1,0 +1,81 @@
+"""The paper's active agents, defined once: per incoming lane of a junction, the vehicle
+nearest the stop line, if it is within the control zone.
+
+The controller, the deadlock detector and profile evaluation all find agents here, with the
+one zone setting (``control.zone_length_m``), so they can never disagree about who is
+waiting at a junction.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+from .network import JunctionModel, internal_lane_junction
+from .snapshot import Snapshot
+
+
+@dataclass
+class JunctionTraffic:
+    """The vehicles of one snapshot at one junction, as indices into the snapshot."""
+
+    #: Incoming lane -> vehicles on it, in snapshot order.
+    on_lanes: dict[str, list[int]] = field(default_factory=dict)
+    #: Vehicles on the junction's internal lanes.
+    inside: list[int] = field(default_factory=list)
+
+
+class ActiveAgentIndex:
+    """Finds the traffic and the active agents of many junctions in one pass over a snapshot."""
+
+    def __init__(self, junctions: Iterable[JunctionModel], zone_length_m: float) -> None:
+        self.zone_length_m = zone_length_m
+        self.junction_ids = [j.id for j in junctions]
+        #: lane id -> (junction id, lane length [m])
+        self.lanes: dict[str, tuple[str, float]] = {
+            lane: (j.id, length)
+            for j in junctions
+            for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
+        }
+
+    def lane_length_m(self, lane: str) -> float:
+        return self.lanes[lane][1]
+
+    def in_zone(self, lane: str, lane_pos_m: float) -> bool:
+        """Is a vehicle at ``lane_pos_m`` on incoming ``lane`` inside the control zone?"""
+        return self.lanes[lane][1] - lane_pos_m <= self.zone_length_m
+
+    @staticmethod
+    def lead(snapshot: Snapshot, on_lane: Sequence[int]) -> int:
+        """The vehicle of ``on_lane`` nearest the stop line (the first one on a tie)."""
+        pos = snapshot.lane_pos_m
+        return max(on_lane, key=lambda i: pos[i])
+
+    def traffic(self, snapshot: Snapshot) -> dict[str, JunctionTraffic]:
+        """Junction id -> its vehicles on incoming and internal lanes."""
+        out = {jid: JunctionTraffic() for jid in self.junction_ids}
+        for i, lane in enumerate(snapshot.lane):
+            hit = self.lanes.get(lane)
+            if hit is not None:
+                out[hit[0]].on_lanes.setdefault(lane, []).append(i)
+                continue
+            jid = internal_lane_junction(lane)
+            if jid in out:
+                out[jid].inside.append(i)
+        return out
+
+    def leads(
+        self, snapshot: Snapshot, traffic: dict[str, JunctionTraffic] | None = None
+    ) -> dict[str, list[int]]:
+        """Junction id -> indices into ``snapshot`` of its active agents (sorted); junctions
+        without one are left out."""
+        traffic = self.traffic(snapshot) if traffic is None else traffic
+        out: dict[str, list[int]] = {}
+        for jid, t in traffic.items():
+            for lane, on_lane in t.on_lanes.items():
+                i = self.lead(snapshot, on_lane)
+                if self.in_zone(lane, snapshot.lane_pos_m[i]):
+                    out.setdefault(jid, []).append(i)
+        for idx in out.values():
+            idx.sort()
+        return out

@@ -1,0 +1,289 @@
+"""One simulation run: prepared scenario -> SUMO -> step loop -> results in a folder.
+
+Each step: the backend reads a snapshot; the deadlock detector and any observers see it;
+the controller (if the strategy has one) decides; the simulated drivers react; the backend
+applies the commands. ``summary.json`` is written last and atomically, so a folder without
+it is an incomplete run (``error.json`` says why when the run failed).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+from .. import __version__
+from ..behavior import context_for
+from ..control import StrategyContext, strategy_factory
+from ..control.deadlock import DeadlockDetector
+from ..control.events import TurnOrderControl
+from ..control.registry import Controller
+from ..drivers.demand import ground_truth_frame
+from ..drivers.reactions import Drivers
+from ..model.commands import CommandRefused
+from ..model.snapshot import Snapshot
+from ..sumo.backend import Backend, make_backend
+from ..sumo.binaries import sumo_version
+from ..sumo.outputs import (
+    junction_crossings,
+    read_collisions,
+    read_edge_entered,
+    read_teleports,
+    read_tripinfo,
+    unique_pairs,
+)
+from .files import (
+    AUCTIONS,
+    COLLISIONS,
+    CONSOLE_LOG,
+    EDGEDATA,
+    ERROR,
+    RUN_FILES,
+    STATISTICS,
+    SUMMARY,
+    SUMO_LOG,
+    TRIPINFO,
+    VEHICLES,
+    log_tail,
+    write_json,
+    write_parquet,
+)
+from .prepare import PreparedRun, write_inputs
+from .records import auction_records, control_figures
+from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000
+
+ProgressCallback = Callable[[float, float], None]
+
+
+class Observer(Protocol):
+    """Something that watches every step's snapshot (e.g. a profile evaluation)."""
+
+    def observe(self, snapshot: Snapshot) -> None: ...
+
+
+def run(
+    prep: PreparedRun,
+    out_dir: Path,
+    backend: str = "libsumo",
+    attach_port: int | None = None,
+    gui: bool = False,
+    progress: ProgressCallback | None = None,
+    on_ready: Callable[[Path], None] | None = None,
+    observers: Sequence[Observer] = (),
+) -> RunSummary:
+    """Simulate ``prep`` and write its results into ``out_dir``; return the summary.
+
+    ``progress(sim_time_s, end_s)`` is called now and then; ``on_ready(config_path)`` once
+    the inputs are written (with ``attach_port``: the moment to start sumo-gui on them);
+    each of ``observers`` sees every step's snapshot.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for name in RUN_FILES:  # stale results of an earlier run in the same folder
+        (out_dir / name).unlink(missing_ok=True)
+    config = write_inputs(prep, out_dir)
+    if on_ready is not None:
+        on_ready(config)
+    started = time.perf_counter()
+    sim = make_backend(backend, attach_port)
+    try:
+        try:
+            with _console_to(out_dir / CONSOLE_LOG):
+                sim.start(["--configuration-file", str(config.resolve())], gui=gui)
+                state = _simulate(prep, sim, progress, observers)
+        finally:
+            sim.close()  # also flushes SUMO's output files
+        summary = _summarise(prep, out_dir, backend, state, time.perf_counter() - started)
+    except BaseException as exc:
+        write_json(
+            out_dir / ERROR,
+            {"error": f"{type(exc).__name__}: {exc}", "sumo_log": log_tail(out_dir / SUMO_LOG)},
+        )
+        raise
+    write_json(out_dir / SUMMARY, summary.to_dict())
+    return summary
+
+
+@contextlib.contextmanager
+def _console_to(path: Path) -> Iterator[None]:
+    """Send this process's stderr (file descriptor 2, where libsumo and a SUMO child
+    process print their warnings) to ``path`` for the duration of the block."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(path, "ab") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stderr.flush()
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
+@dataclass
+class RunState:
+    """What the step loop leaves for the evaluation."""
+
+    detector: DeadlockDetector
+    sim_end_s: float
+    controller: Controller | None = None
+    drivers: Drivers | None = None
+    refused: list[CommandRefused] = field(default_factory=list)
+
+
+def _build_controller(prep: PreparedRun) -> tuple[Controller | None, Drivers | None]:
+    """The strategy's controller (None: SUMO's own rules) and, when it orders turns, the
+    simulated drivers who react to it."""
+    s = prep.scenario
+    context = StrategyContext(
+        network=prep.network,
+        control=s.control,
+        concurrent=s.concurrent,
+        behavior=s.behavior,
+        profile_context=context_for(prep.network, s.step_length_s, s.speed_limit_m_s),
+        rng=s.seeds.rng("control"),
+    )
+    controller = strategy_factory(s.strategy)(context)
+    if not isinstance(controller, TurnOrderControl):
+        return controller, None
+    drivers = Drivers(
+        {v.id: v.driver.valuation for v in prep.vehicles},
+        s.incentive,
+        s.seeds.rng("humans"),
+        s.step_length_s,
+        defect=s.compliance == "incentive",
+    )
+    return controller, drivers
+
+
+def _simulate(
+    prep: PreparedRun,
+    sim: Backend,
+    progress: ProgressCallback | None,
+    observers: Sequence[Observer],
+) -> RunState:
+    """The step loop: observe, detect deadlocks, let the controller act and the simulated
+    drivers react."""
+    s = prep.scenario
+    if s.speed_limit_m_s is not None:
+        sim.set_speed_limit(prep.network.normal_edges, s.speed_limit_m_s)
+    controller, drivers = _build_controller(prep)
+    detector = DeadlockDetector(
+        prep.network.junctions,
+        s.deadlock_standstill_s,
+        s.deadlock.speed_threshold_m_s,
+        s.control.zone_length_m,
+    )
+    state = RunState(detector, 0.0, controller, drivers)
+    last_depart = max((v.depart_s for v in prep.vehicles), default=0.0)
+    end_s = prep.end_s
+    step = 0
+    while True:
+        sim.step()
+        step += 1
+        snap = sim.snapshot(with_routes=controller is not None)
+        detector.update(snap)
+        for observer in observers:
+            observer.observe(snap)
+        if controller is not None:
+            commands = controller.decide(snap)
+            if drivers is not None and isinstance(controller, TurnOrderControl):
+                commands += drivers.step(snap, controller)
+            state.refused += sim.apply(commands)
+        t = snap.time_s
+        if progress is not None and step % 200 == 0:
+            progress(t, end_s)
+        if t >= end_s - 1e-9:
+            break
+        if t > last_depart and sim.vehicles_expected() == 0:
+            break
+    if progress is not None:
+        progress(end_s, end_s)
+    state.sim_end_s = t
+    return state
+
+
+def _summarise(
+    prep: PreparedRun, out_dir: Path, backend: str, state: RunState, wall_s: float
+) -> RunSummary:
+    """Read SUMO's outputs, write ``vehicles.parquet`` (and ``auctions.parquet``), and build
+    the run's summary."""
+    s = prep.scenario
+    detector, sim_end_s = state.detector, state.sim_end_s
+    trips = read_tripinfo(out_dir / TRIPINFO)
+    pairs = unique_pairs(read_collisions(out_dir / COLLISIONS))
+    crossings = junction_crossings(prep.network.junctions, read_edge_entered(out_dir / EDGEDATA))
+    sim_hours = sim_end_s / 3600.0 if sim_end_s > 0 else float("nan")
+
+    truth = ground_truth_frame(prep.vehicles)
+    # outer: vehicles from extra route files (sumo.options) count too, without ground truth
+    vehicles = truth.merge(trips, on="vehicle_id", how="outer", sort=False)
+    vehicles["departed"] = vehicles["depart_s"].notna()
+    vehicles["arrived"] = vehicles["arrived"].astype("boolean").fillna(False).astype(bool)
+    hits: dict[str, int] = {}
+    for c in pairs:
+        for vid in c.pair:
+            hits[vid] = hits.get(vid, 0) + 1
+    vehicles["collisions"] = vehicles["vehicle_id"].map(hits).fillna(0).astype(int)
+    write_parquet(out_dir / VEHICLES, vehicles)
+
+    control = None
+    controller = state.controller
+    if isinstance(controller, TurnOrderControl):
+        defections = state.drivers.defections if state.drivers else []
+        auctions = auction_records(
+            controller.events, defections, controller.junction_ids, truth, pairs, detector.events
+        )
+        write_parquet(out_dir / AUCTIONS, auctions)
+        valuations = dict(zip(truth["vehicle_id"], truth["valuation"], strict=True))
+        control = control_figures(
+            auctions, controller.events, len(defections), len(state.refused), len(pairs), valuations
+        )
+    departed = int(vehicles["departed"].sum())
+    arrived = int(vehicles["arrived"].sum())
+    return RunSummary(
+        scenario=s.name,
+        network=s.network,
+        net_file=str(prep.net_path),
+        junctions=sorted(prep.network.junctions),
+        strategy=s.strategy,
+        seed=s.seed,
+        backend=backend,
+        sumo_version=sumo_version(),
+        gameplan_sumo_version=__version__,
+        sumo_options=prep.sumo_options(),
+        step_length_s=s.step_length_s,
+        duration_s=s.duration_s,
+        sim_end_s=sim_end_s,
+        demand_mode=s.demand.mode,
+        aggressive_share=s.drivers.aggressive_share,
+        aggressive_count=s.drivers.aggressive_count,
+        speed_limit_m_s=s.speed_limit_m_s,
+        vehicles_planned=len(prep.vehicles),
+        vehicles_aggressive=int(truth["aggressive"].sum()),
+        vehicles_departed=departed,
+        vehicles_arrived=arrived,
+        collisions=len(pairs),
+        collisions_junction=sum(1 for c in pairs if c.kind == "junction"),
+        collisions_per_1000_veh=per_1000(len(pairs), departed),
+        deadlocks=len(detector.events),
+        deadlocks_unresolved=len(detector.unresolved),
+        deadlock_events=tuple(detector.events),
+        teleports=read_teleports(out_dir / STATISTICS),
+        throughput_veh_h=round(arrived / sim_hours, 4),
+        throughput_per_junction_veh_h={
+            j: round(n / sim_hours, 4) for j, n in sorted(crossings.items())
+        },
+        crossings_per_junction=dict(sorted(crossings.items())),
+        wall_s=round(wall_s, 3),
+        trips=TripFigures.from_trips(trips),
+        episodes=EpisodeFigures.from_run(vehicles, pairs, detector.events)
+        if s.demand.mode == "episode"
+        else None,
+        control=control,
+    )

@@ -1,0 +1,177 @@
+"""The typed summary of one run, built in one place (:func:`summarise`) from SUMO's outputs,
+the deadlock detector and, for controlled runs, the controller's and drivers' records.
+
+``summary.json`` is :meth:`RunSummary.to_dict`: one flat mapping, the keys of every section
+side by side (a sweep's ``runs.parquet`` has one column per key).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..control.deadlock import DeadlockEvent
+from ..sumo.outputs import Collision
+
+
+def per_1000(count: int, vehicles: int) -> float:
+    return round(1000.0 * count / vehicles, 4) if vehicles else math.nan
+
+
+def _mean(values: pd.Series) -> float | None:
+    values = values.dropna()
+    return round(float(values.mean()), 4) if len(values) else None
+
+
+def _p95(values: pd.Series) -> float | None:
+    values = values.dropna()
+    return round(float(np.percentile(values, 95)), 4) if len(values) else None
+
+
+@dataclass(frozen=True)
+class TripFigures:
+    """Delay over finished trips [s] (time held at a controller's stop included)."""
+
+    mean_time_loss_s: float | None
+    p95_time_loss_s: float | None
+    mean_waiting_time_s: float | None
+    p95_waiting_time_s: float | None
+    mean_time_to_goal_s: float | None
+    mean_depart_delay_s: float | None
+
+    @classmethod
+    def from_trips(cls, trips: pd.DataFrame) -> TripFigures:
+        done = trips[trips["arrived"]]
+        return cls(
+            mean_time_loss_s=_mean(done["time_loss_s"]),
+            p95_time_loss_s=_p95(done["time_loss_s"]),
+            mean_waiting_time_s=_mean(done["waiting_time_s"]),
+            p95_waiting_time_s=_p95(done["waiting_time_s"]),
+            mean_time_to_goal_s=_mean(done["duration_s"]),
+            mean_depart_delay_s=_mean(trips["depart_delay_s"]),
+        )
+
+
+@dataclass(frozen=True)
+class EpisodeFigures:
+    """Per-episode rates, as the paper reports them (share of episodes)."""
+
+    episodes: int
+    episodes_with_collision: int
+    episodes_with_deadlock: int
+    episode_collision_rate: float | None
+    episode_deadlock_rate: float | None
+    #: Every vehicle of the episode arrived, with no collision and no deadlock.
+    episode_success_rate: float | None
+
+    @classmethod
+    def from_run(
+        cls, vehicles: pd.DataFrame, pairs: list[Collision], deadlocks: list[DeadlockEvent]
+    ) -> EpisodeFigures:
+        episode_of = dict(zip(vehicles["vehicle_id"], vehicles["episode"], strict=True))
+        n = int(vehicles["episode"].max()) + 1 if len(vehicles) else 0
+        collided = {episode_of[v] for c in pairs for v in c.pair if v in episode_of}
+        deadlocked = {episode_of[v] for e in deadlocks for v in e.vehicles if v in episode_of}
+        unfinished = set(vehicles.loc[~vehicles["arrived"], "episode"].dropna().astype(int))
+        failed = collided | deadlocked | unfinished
+
+        def rate(k: int) -> float | None:
+            return round(k / n, 4) if n else None
+
+        return cls(
+            n,
+            len(collided),
+            len(deadlocked),
+            rate(len(collided)),
+            rate(len(deadlocked)),
+            round(1 - len(failed) / n, 4) if n else None,
+        )
+
+
+@dataclass(frozen=True)
+class ControlFigures:
+    """What a turn-order controller did, and how well its orders served the hidden valuations."""
+
+    auctions: int
+    defections: int
+    forced_releases: int
+    refused_commands: int
+    #: Mean over auctions of sum(v alpha); depends on auction sizes: not comparable across strategies.
+    mean_welfare: float | None
+    #: Mean over vehicles of v / (time from active to going + 1 s): comparable on common seeds.
+    time_welfare: float | None
+    #: Auctions with at least two agents.
+    contested_auctions: int
+    #: Welfare over the welfare of ordering by true valuation, mean over contested auctions.
+    welfare_efficiency: float | None
+    collisions_per_100_auctions: float | None
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """Everything ``summary.json`` says about one run. Durations [s], speeds [m/s]."""
+
+    scenario: str
+    network: str
+    net_file: str
+    junctions: list[str]
+    strategy: str
+    seed: int
+    backend: str
+    sumo_version: str
+    gameplan_sumo_version: str
+    sumo_options: dict[str, str]
+    step_length_s: float
+    duration_s: float
+    sim_end_s: float
+    demand_mode: str
+    aggressive_share: float
+    aggressive_count: int | None
+    speed_limit_m_s: float | None
+    vehicles_planned: int
+    vehicles_aggressive: int
+    vehicles_departed: int
+    vehicles_arrived: int
+    #: Unique colliding pairs from SUMO's collision check.
+    collisions: int
+    collisions_junction: int
+    collisions_per_1000_veh: float
+    deadlocks: int
+    deadlocks_unresolved: int
+    deadlock_events: tuple[DeadlockEvent, ...]
+    teleports: int
+    throughput_veh_h: float
+    throughput_per_junction_veh_h: dict[str, float]
+    crossings_per_junction: dict[str, int]
+    wall_s: float
+    trips: TripFigures
+    episodes: EpisodeFigures | None = None
+    control: ControlFigures | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The flat mapping written to ``summary.json``."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("trips", "episodes", "control"):
+                if value is not None:
+                    out.update(dataclasses.asdict(value))
+            elif f.name == "deadlock_events":
+                out[f.name] = [
+                    {
+                        "junction": e.junction,
+                        "start_s": e.start_s,
+                        "detected_s": e.detected_s,
+                        "end_s": e.end_s,
+                        "vehicles": list(e.vehicles),
+                    }
+                    for e in value
+                ]
+            else:
+                out[f.name] = value
+        return out

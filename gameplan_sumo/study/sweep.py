@@ -1,0 +1,161 @@
+"""Executing a sweep: every run of a :class:`~gameplan_sumo.config.sweep_file.Sweep` on an
+executor (a local process pool or a Dask cluster), one folder ``DIR/runs/<key>/`` per run,
+then ``DIR/runs.parquet`` (one tidy row per run) and ``DIR/auctions.parquet``.
+
+A run is complete once its ``summary.json`` exists (written last, atomically); ``resume``
+skips complete runs. A run that raises is recorded as failed with its error and the sweep
+goes on; a worker that dies takes only its run with it (retried once).
+"""
+
+from __future__ import annotations
+
+import json
+import traceback
+from collections.abc import Callable
+from concurrent.futures import Future, as_completed
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from ..config.loading import load_scenario
+from ..config.sweep_file import RunSpec, Sweep
+from ..run import prepare_run, run
+from ..run.files import (
+    AUCTIONS,
+    ERROR,
+    SUMMARY,
+    SWEEP_AUCTIONS,
+    SWEEP_RUNS,
+    SWEEP_SPEC,
+    write_json,
+    write_parquet,
+)
+from .pool import ExecutorFactory
+
+
+def is_complete(run_dir: Path) -> bool:
+    return (run_dir / SUMMARY).is_file()
+
+
+def execute_run(spec: RunSpec, run_dir: str) -> dict[str, Any]:
+    """Run one spec into ``run_dir`` (in a worker process). Never raises for a failed
+    simulation: returns a row with ``status`` and ``error`` instead, and leaves
+    ``error.json`` (the runner's, with SUMO's log tail, plus the traceback)."""
+    out = Path(run_dir)
+    (out / ERROR).unlink(missing_ok=True)
+    try:
+        summary = run(prepare_run(load_scenario(spec.base, spec.overrides())), out)
+        return {"status": "done", **_row(spec, summary.to_dict())}
+    except Exception as exc:  # noqa: BLE001 - any failure of one run is recorded, not fatal
+        out.mkdir(parents=True, exist_ok=True)
+        error = f"{type(exc).__name__}: {exc}"
+        try:  # the runner's own record of a failed simulation
+            record = json.loads((out / ERROR).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            record = {"error": error}
+        write_json(out / ERROR, {**record, "traceback": traceback.format_exc()})
+        return {"status": "failed", "error": error, **_row(spec, {})}
+
+
+def _row(spec: RunSpec, summary: dict[str, Any]) -> dict[str, Any]:
+    flat = {k: v for k, v in summary.items() if not isinstance(v, (dict, list))}
+    return {
+        "key": spec.key,
+        "block": spec.block,
+        **{f"param.{k}": v for k, v in spec.params.items()},
+        "seed": spec.seed,
+        **flat,
+    }
+
+
+def run_sweep(
+    sweep: Sweep,
+    out_dir: Path,
+    executor_factory: ExecutorFactory,
+    resume: bool = False,
+    progress: Callable[[int, int, int], None] | None = None,
+) -> pd.DataFrame:
+    """Execute every run not already complete (with ``resume``), then write
+    ``runs.parquet`` and ``auctions.parquet``; returns the runs table.
+
+    ``progress(done, failed, total)`` is called after each run. A worker that dies takes
+    only its run with it: the executor is rebuilt and the rest go on.
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    runs_dir = out_dir / "runs"
+    write_json(
+        out_dir / SWEEP_SPEC,
+        {
+            "name": sweep.name,
+            "base": sweep.base,
+            "axes": sweep.axes,
+            "runs": [
+                {"key": r.key, "block": r.block, "params": r.params, "seed": r.seed}
+                for r in sweep.runs
+            ],
+        },
+    )
+    rows: dict[str, dict[str, Any]] = {}
+    todo = []
+    for spec in sweep.runs:
+        run_dir = runs_dir / spec.key
+        if resume and is_complete(run_dir):
+            summary = json.loads((run_dir / SUMMARY).read_text())
+            rows[spec.key] = {"status": "done", **_row(spec, summary)}
+        else:
+            todo.append(spec)
+    failed = 0
+
+    def report() -> None:
+        if progress:
+            progress(len(rows), failed, len(sweep.runs))
+
+    report()
+    attempts: dict[str, int] = {}
+    while todo:
+        executor = executor_factory()
+        futures: dict[Future, RunSpec] = {
+            executor.submit(execute_run, spec, str(runs_dir / spec.key)): spec for spec in todo
+        }
+        todo = []
+        try:
+            for fut in as_completed(futures):
+                spec = futures[fut]
+                try:
+                    row = fut.result()
+                except Exception as exc:  # noqa: BLE001 - the worker died (killed, out of memory)
+                    attempts[spec.key] = attempts.get(spec.key, 0) + 1
+                    if attempts[spec.key] < 2:
+                        todo.append(spec)
+                        continue
+                    row = {
+                        "status": "failed",
+                        "error": f"worker died: {type(exc).__name__}: {exc}",
+                        **_row(spec, {}),
+                    }
+                rows[spec.key] = row
+                failed += row["status"] == "failed"
+                report()
+        finally:
+            executor.shutdown(wait=True)
+        todo += [s for s in futures.values() if s.key not in rows and s not in todo]
+    table = pd.DataFrame([rows[s.key] for s in sweep.runs])
+    head = [
+        "key",
+        "block",
+        "status",
+        *(["error"] if "error" in table else []),
+        *[c for c in table.columns if c.startswith("param.")],
+        "seed",
+    ]
+    table = table[head + sorted(c for c in table.columns if c not in head)]
+    write_parquet(out_dir / SWEEP_RUNS, table)
+    auctions = [
+        pd.read_parquet(runs_dir / s.key / AUCTIONS).assign(key=s.key)
+        for s in sweep.runs
+        if rows[s.key]["status"] == "done" and (runs_dir / s.key / AUCTIONS).is_file()
+    ]
+    if auctions:
+        write_parquet(out_dir / SWEEP_AUCTIONS, pd.concat(auctions, ignore_index=True))
+    return table
