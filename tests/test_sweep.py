@@ -160,6 +160,25 @@ def test_dask_local_cluster_runs_the_smoke_sweep_like_the_local_pool(tmp_path):
     pd.testing.assert_frame_equal(local.drop(columns="wall_s"), dask.drop(columns="wall_s"))
 
 
+def test_a_block_may_name_its_own_base_scenario(tmp_path):
+    path = tmp_path / "bases.yaml"
+    path.write_text(
+        "schema_version: 1\n"
+        "axes: {strategy: [sumo]}\n"
+        "blocks:\n"
+        "  - {name: ring, base: roundabout}\n"
+        f"  - {{name: ramp, base: {SCENARIOS / 'merge.yaml'}}}\n"
+    )
+    sw = load_sweep(path)
+    assert {r.block: r.base.rsplit("/", 1)[-1] for r in sw.runs} == {
+        "ring": "roundabout.yaml",
+        "ramp": "merge.yaml",
+    }
+    path.write_text("schema_version: 1\nblocks:\n  - {name: a, base: merge}\n  - {name: b}\n")
+    with pytest.raises(ScenarioError, match="base: required key is missing"):
+        load_sweep(path)
+
+
 def test_blocks_are_grids_of_their_own(tmp_path):
     sw = load_sweep(
         sweep_file(

@@ -14,6 +14,7 @@ A sweep file (YAML, ``schema_version: 1``)::
     blocks:                       # optional: several grids in one sweep, each adding its own
       - {name: share, axes: {drivers.aggressive_share: [0.2, 0.5]}}   # set/axes/zip/exclude
       - {name: speed, set: {speed_limit: 45mph}}
+      - {name: ring, base: roundabout}   # and its own base scenario, if it names one
 
 Each run has a stable key (a hash of its overrides and seed), which names its folder.
 """
@@ -36,7 +37,7 @@ from .loading import load_scenario
 
 SWEEP_SCHEMA_VERSION = 1
 SWEEP_KEYS = {"schema_version", "name", "base", "set", "axes", "zip", "exclude", "seeds", "blocks"}
-BLOCK_KEYS = {"name", "set", "axes", "zip", "exclude"}
+BLOCK_KEYS = {"name", "base", "set", "axes", "zip", "exclude"}
 
 
 @dataclass(frozen=True)
@@ -91,23 +92,24 @@ def load_sweep(path: str | Path) -> Sweep:
         raise ScenarioError(
             f"{where}schema_version: this version reads sweep schema {SWEEP_SCHEMA_VERSION}"
         )
-    if "base" not in raw:
-        raise ScenarioError(f"{where}base: required key is missing")
-    base = _resolve_base(str(raw["base"]), path.parent)
+    blocks = raw.get("blocks") or [{}]
+    if not isinstance(blocks, list) or not all(isinstance(b, dict) for b in blocks):
+        raise ScenarioError(f"{where}blocks: give a list of mappings")
+    if "base" not in raw and not all("base" in b for b in blocks):
+        raise ScenarioError(f"{where}base: required key is missing (here or in every block)")
+    base = _resolve_base(str(raw["base"]), path.parent) if "base" in raw else ""
     seeds = raw.get("seeds", 1)
     if isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1:
         seeds = list(range(1, seeds + 1))
     elif not (isinstance(seeds, list) and seeds and all(isinstance(s, int) for s in seeds)):
         raise ScenarioError(f"{where}seeds: a count >= 1 or a list of integers")
-    blocks = raw.get("blocks") or [{}]
-    if not isinstance(blocks, list) or not all(isinstance(b, dict) for b in blocks):
-        raise ScenarioError(f"{where}blocks: give a list of mappings")
     runs, all_axes = [], []
     for k, block in enumerate(blocks):
         unknown = sorted(set(block) - BLOCK_KEYS)
         if unknown:
             raise ScenarioError(f"{where}blocks[{k}].{unknown[0]}: unknown key")
         name = str(block.get("name", f"block{k}")) if raw.get("blocks") else ""
+        block_base = _resolve_base(str(block["base"]), path.parent) if "base" in block else base
         merged = {
             "set": {
                 **_mapping(raw.get("set"), "set", where),
@@ -125,9 +127,10 @@ def load_sweep(path: str | Path) -> Sweep:
         for combo in combos:
             params = {**merged["set"], **combo}
             for seed in seeds:
-                spec = RunSpec(run_key(base, params, seed, name), base, params, seed, name)
+                key = run_key(block_base, params, seed, name)
+                spec = RunSpec(key, block_base, params, seed, name)
                 try:
-                    load_scenario(base, spec.overrides())
+                    load_scenario(block_base, spec.overrides())
                 except ScenarioError as exc:
                     label = f"{name}: " if name else ""
                     raise ScenarioError(

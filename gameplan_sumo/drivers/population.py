@@ -1,4 +1,4 @@
-"""The simulated humans: hidden valuations and the driving styles that follow from them.
+"""The driver population: hidden valuations and the driving styles that follow from them.
 
 Each driver gets a private valuation (impatience) ``v`` in [0, 1] and a class. The class
 fixes a valuation range; within it, every SUMO car-following and junction parameter is

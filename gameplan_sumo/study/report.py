@@ -18,18 +18,26 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..run.files import SWEEP_RUNS
+from ..run.files import SWEEP_RUNS, write_atomic, write_text
 from .stats import format_ci, mean_ci
 
 METRICS = {
     "episode_collision_rate": "episodes with a collision",
     "episode_deadlock_rate": "episodes with a deadlock",
     "episode_success_rate": "successful episodes",
+    "collisions": "collisions",
     "collisions_per_1000_veh": "collisions /1000 veh",
+    "collisions_per_100_auctions": "collisions /100 auctions",
     "deadlocks": "deadlocks",
+    "deadlocks_unresolved": "unresolved deadlocks",
+    "forced_releases": "watchdog releases",
     "defections": "defections",
     "time_welfare": "welfare (v/t)",
+    "welfare_efficiency": "welfare efficiency",
+    "mean_welfare": "welfare per auction",
     "mean_time_loss_s": "mean time loss [s]",
+    "p95_time_loss_s": "p95 time loss [s]",
+    "vehicles_arrived": "vehicles arrived",
 }
 
 
@@ -133,7 +141,7 @@ def _plot(runs: pd.DataFrame, x: str, y: str, ylabel: str, path: Path, scale: fl
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png"))
     plt.close(fig)
     return True
 
@@ -153,9 +161,9 @@ def write_report(out_dir: Path, fmt: str = "md") -> list[Path]:
             continue
         path = folder / f"{name}.{fmt}"
         if fmt == "csv":
-            table.to_csv(path, index=False)
+            write_atomic(path, lambda p, t=table: t.to_csv(p, index=False))
         else:
-            path.write_text(_markdown(table), encoding="utf-8")
+            write_text(path, _markdown(table))
         written.append(path)
     episode = "episode_collision_rate" in runs and runs["episode_collision_rate"].notna().any()
     y, label, scale = (

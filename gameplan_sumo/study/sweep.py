@@ -91,7 +91,7 @@ def run_sweep(
             "base": sweep.base,
             "axes": sweep.axes,
             "runs": [
-                {"key": r.key, "block": r.block, "params": r.params, "seed": r.seed}
+                {"key": r.key, "block": r.block, "base": r.base, "params": r.params, "seed": r.seed}
                 for r in sweep.runs
             ],
         },
