@@ -58,6 +58,14 @@ from .records import auction_records, control_figures
 from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000
 
 ProgressCallback = Callable[[float, float], None]
+#: Builds a run's controller from the strategy name and its context (None: SUMO's own rules).
+#: The default builds the registered strategy in process; the decision service's client
+#: builds one that asks a remote service instead.
+ControllerFactory = Callable[[str, StrategyContext], Controller | None]
+
+
+def in_process_controller(strategy: str, context: StrategyContext) -> Controller | None:
+    return strategy_factory(strategy)(context)
 
 
 class Observer(Protocol):
@@ -75,12 +83,14 @@ def run(
     progress: ProgressCallback | None = None,
     on_ready: Callable[[Path], None] | None = None,
     observers: Sequence[Observer] = (),
+    make_controller: ControllerFactory = in_process_controller,
 ) -> RunSummary:
     """Simulate ``prep`` and write its results into ``out_dir``; return the summary.
 
     ``progress(sim_time_s, end_s)`` is called now and then; ``on_ready(config_path)`` once
     the inputs are written (with ``attach_port``: the moment to start sumo-gui on them);
-    each of ``observers`` sees every step's snapshot.
+    each of ``observers`` sees every step's snapshot; ``make_controller`` builds the
+    controller (default: the scenario's strategy, in this process).
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -95,7 +105,7 @@ def run(
         try:
             with _console_to(out_dir / CONSOLE_LOG):
                 sim.start(["--configuration-file", str(config.resolve())], gui=gui)
-                state = _simulate(prep, sim, progress, observers)
+                state = _simulate(prep, sim, progress, observers, make_controller)
         finally:
             sim.close()  # also flushes SUMO's output files
         summary = _summarise(prep, out_dir, backend, state, time.perf_counter() - started)
@@ -136,7 +146,9 @@ class RunState:
     refused: list[CommandRefused] = field(default_factory=list)
 
 
-def _build_controller(prep: PreparedRun) -> tuple[Controller | None, Drivers | None]:
+def _build_controller(
+    prep: PreparedRun, make_controller: ControllerFactory
+) -> tuple[Controller | None, Drivers | None]:
     """The strategy's controller (None: SUMO's own rules) and, when it orders turns, the
     simulated drivers who react to it."""
     s = prep.scenario
@@ -148,7 +160,7 @@ def _build_controller(prep: PreparedRun) -> tuple[Controller | None, Drivers | N
         profile_context=context_for(prep.network, s.step_length_s, s.speed_limit_m_s),
         rng=s.seeds.rng("control"),
     )
-    controller = strategy_factory(s.strategy)(context)
+    controller = make_controller(s.strategy, context)
     if not isinstance(controller, TurnOrderControl):
         return controller, None
     drivers = Drivers(
@@ -166,13 +178,14 @@ def _simulate(
     sim: Backend,
     progress: ProgressCallback | None,
     observers: Sequence[Observer],
+    make_controller: ControllerFactory,
 ) -> RunState:
     """The step loop: observe, detect deadlocks, let the controller act and the simulated
     drivers react."""
     s = prep.scenario
     if s.speed_limit_m_s is not None:
         sim.set_speed_limit(prep.network.normal_edges, s.speed_limit_m_s)
-    controller, drivers = _build_controller(prep)
+    controller, drivers = _build_controller(prep, make_controller)
     detector = DeadlockDetector(
         prep.network.junctions,
         s.deadlock_standstill_s,
