@@ -287,12 +287,15 @@ def sweep(
 
 @main.command()
 @click.argument("sweep_dir", type=click.Path(exists=True, file_okay=False, path_type=Path))
-@click.option("--format", "fmt", type=click.Choice(["md", "csv"]), default="md", show_default=True)
-def report(sweep_dir: Path, fmt: str) -> None:
-    """Tables (mean ± 95 % CI across seeds) and plots of a sweep, into SWEEP_DIR/report/."""
+def report(sweep_dir: Path) -> None:
+    """Tables (numeric CSV and Markdown with captions), paired comparisons against gameplan,
+    and plots of a sweep, into SWEEP_DIR/report/."""
     if not (sweep_dir / SWEEP_RUNS).is_file():
         _fail(f"{sweep_dir}: no runs.parquet (run gameplan-sumo sweep first)")
-    for path in write_report(sweep_dir, fmt):
+    written = write_report(sweep_dir)
+    for warning in written.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    for path in written.files:
         click.echo(str(path))
 
 

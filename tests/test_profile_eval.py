@@ -52,7 +52,7 @@ def test_evaluate_writes_json_scores_and_plot(tmp_path):
         [SCENARIOS / "merge.yaml"], [1, 2], tmp_path, overrides=["duration_s=240"], workers=2
     )
     result = doc["results"]["merge"]["profiles"]
-    assert set(result) == {"cmetric", "cmetric-graph", "speed-ratio"}
+    assert set(result) == {"cmetric+speed", "cmetric-graph", "speed-ratio", "max-speed-ratio"}
     for r in result.values():
         assert len(r["roc_auc"]["per_seed"]) == 2
         assert 0.0 <= r["roc_auc"]["mean"] <= 1.0
@@ -66,9 +66,17 @@ def test_evaluate_writes_json_scores_and_plot(tmp_path):
     assert scores.groupby("seed")["vehicle_id"].apply(lambda s: s.is_unique).all(), (
         "one score per vehicle"
     )
-    assert {"driver_class", "valuation", "zeta_cmetric", "cmetric_overspeeding"} <= set(
+    assert {"driver_class", "valuation", "zeta_cmetric+speed", "cmetric+speed_overspeeding"} <= set(
         scores.columns
     )
+    for r in result.values():  # the bids as the auctions saw them, under the controller
+        at = r["at_auction"]
+        assert at["bids"] >= at["auctions"] > 10
+        assert 0.0 <= at["roc_auc"]["mean"] <= 1.0
+        assert 0.0 <= at["within_auction_concordance"]["mean"] <= 1.0
+    bids = pd.read_parquet(tmp_path / "bids.parquet")
+    assert {"auction_id", "agents", "vehicle_id", "valuation", "bid_cmetric+speed"} <= set(bids)
+    assert doc["measured"]["scored_under"] == ["strategy=gameplan", "compliance=full"]
     assert doc["measured"]["seeds"] == [1, 2] and doc["measured"]["sumo_version"].startswith("1.28")
 
 
@@ -88,3 +96,17 @@ def test_cli_bad_input_exits_2(tmp_path):
     assert result.exit_code == 2
     assert "behavior.profile: unknown profile 'tea-leaves'" in result.output
     assert not (tmp_path / "o").exists()
+
+
+def test_within_auction_concordance_counts_pairs_ordered_by_valuation():
+    from gameplan_sumo.study.profile_eval import within_auction_concordance
+
+    bids = pd.DataFrame(
+        {
+            "auction_id": [1, 1, 1, 2, 2, 3],
+            "valuation": [0.9, 0.5, 0.1, 0.2, 0.8, 0.7],
+            "bid": [3.0, 2.0, 2.0, 1.0, 1.0, 9.0],
+        }
+    )
+    # auction 1: (0.9>0.5 ok) (0.9>0.1 ok) (0.5>0.1 tie: half); auction 2: tie: half; 3: alone
+    assert within_auction_concordance(bids, "bid") == pytest.approx((1 + 1 + 0.5 + 0.5) / 4)

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
-from gameplan_sumo.study.report import accuracy_table, auctions_table, write_report
+from gameplan_sumo.study.report import accuracy_table, auctions_table
+from gameplan_sumo.study.tables import comparisons, summary_long
 
 
 def runs() -> pd.DataFrame:
@@ -26,11 +28,14 @@ def runs() -> pd.DataFrame:
                             "param.strategy": strategy,
                             axis: v,
                             "seed": seed,
+                            "episodes": 100,
                             "episode_collision_rate": rate + 0.01 * seed,
                             "episode_deadlock_rate": 0.0,
                             "episode_success_rate": 1 - rate,
-                            "collisions_per_1000_veh": 10 * rate,
-                            "mean_time_loss_s": 3.0,
+                            "collisions": 10 * rate * seed,
+                            "vehicles_departed": 1000,
+                            "collisions_per_1000_veh": 10 * rate * seed,
+                            "mean_time_loss_s": 3.0 + rate * seed,
                         }
                     )
     rows.append(
@@ -45,8 +50,12 @@ def runs() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def done():
+    return runs()[lambda d: d["status"] == "done"]
+
+
 def test_auctions_table_has_the_papers_shape():
-    table = auctions_table(runs()[lambda d: d["status"] == "done"])
+    table = auctions_table(done())
     assert list(table["strategy"]) == ["gameplan", "fifo"]
     assert list(table.columns[1:]) == [
         "% aggressive: 0.2",
@@ -54,28 +63,52 @@ def test_auctions_table_has_the_papers_shape():
         "# vehicles: 4",
         "# vehicles: 8",
     ]
-    # % of episodes: mean of 0.01, 0.02, 0.03 -> 2 %, t-interval over 3 seeds
-    assert table.loc[0, "% aggressive: 0.2"].startswith("2.00 ± 2.48")
+    # 1 + 2 + 3 of 300 episodes had a collision: 2.00 %, Wilson interval around it
+    assert table.loc[0, "% aggressive: 0.2"] == "2.00 [0.92, 4.29]"
+
+
+def test_summary_is_numeric_with_intervals_that_fit_the_metric():
+    long = summary_long(done())
+    assert {"metric", "unit", "mean", "ci_low", "ci_high", "n", "interval"} <= set(long.columns)
+    assert all(long[c].dtype.kind == "f" for c in ("mean", "ci_low", "ci_high"))
+    rates = long[long["interval"].isin(["wilson", "poisson"])]
+    assert len(rates) and (rates["ci_low"] >= 0).all()
+    zero = long[(long["metric"] == "collisions_per_1000_veh") & (long["mean"] == 0)]
+    assert len(zero) and (zero["ci_high"] > 0).all(), "no collisions is not certainty of none"
+    t = long[long["metric"] == "mean_time_loss_s"]
+    assert set(t["interval"]) == {"t"} and set(t["n"]) == {3}
+
+
+def test_comparisons_are_paired_on_seeds_against_gameplan():
+    comp = comparisons(done())
+    assert set(comp["strategy"]) == {"fifo"} and set(comp["baseline"]) == {"gameplan"}
+    row = comp[(comp["metric"] == "mean_time_loss_s")].iloc[0]
+    # fifo is worse by 0.1 * seed on every seed: mean difference 0.2 over 3 seeds
+    assert row["mean_difference"] == pytest.approx(0.2) and row["n"] == 3
+    assert 0 < row["p_value"] <= row["p_adjusted"] <= 1
 
 
 def test_accuracy_table_and_files(tmp_path):
-    done = runs()[lambda d: d["status"] == "done"]
-    acc = accuracy_table(done)
+    acc = accuracy_table(done())
     assert list(acc.columns) == ["strategy", "4 vehicles (C / D / S)", "8 vehicles (C / D / S)"]
-    assert acc.loc[1, "4 vehicles (C / D / S)"].endswith("/ 90.0 ± 0.0")
+    assert acc.loc[1, "4 vehicles (C / D / S)"].split(" / ")[2].startswith("90.0 [")
     runs().to_parquet(tmp_path / "runs.parquet")
     result = CliRunner().invoke(main, ["report", str(tmp_path)])
     assert result.exit_code == 0, result.output
+    assert "fewer than 5 seeds" in result.output, "3-seed cells earn a warning"
     names = {p.name for p in (tmp_path / "report").iterdir()}
     assert {
         "summary.md",
+        "summary.csv",
+        "comparisons.csv",
+        "comparisons.md",
         "auctions_table.md",
         "accuracy_table.md",
         "collisions_vs_aggressive_share.png",
     } <= names
-    assert "failed" not in (tmp_path / "report" / "summary.md").read_text()
-    written = write_report(tmp_path, "csv")
-    assert all(p.suffix in (".csv", ".png") for p in written)
+    summary = (tmp_path / "report" / "summary.md").read_text()
+    assert "failed" not in summary and "95 %" in summary
+    assert "±" not in (tmp_path / "report" / "summary.csv").read_text()
 
 
 def test_report_without_runs_is_a_clear_error(tmp_path):

@@ -50,7 +50,9 @@ def scored(job: tuple[str, int, float]) -> pd.DataFrame:
     ]
     overrides += [f"behavior.weights.{k}=1" for k in INDICATORS]
     overrides += [f"behavior.scales.{k}=1" for k in INDICATORS]
-    return score_run(load_scenario(ROOT / "scenarios" / f"{name}.yaml", overrides), ["cmetric"])
+    return score_run(
+        load_scenario(ROOT / "scenarios" / f"{name}.yaml", overrides), ["cmetric+speed"]
+    )
 
 
 def fit_weights(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -103,7 +105,7 @@ def main() -> int:
     x_all = mixed[cols].to_numpy() / np.array([scales[k] for k in INDICATORS])
     y = mixed["aggressive"].to_numpy(float)
     weights, aucs = {}, {}
-    for variant, names in (("cmetric", INDICATORS), ("cmetric-graph", GRAPH)):
+    for variant, names in (("cmetric+speed", INDICATORS), ("cmetric-graph", GRAPH)):
         use = np.array([k in names for k in INDICATORS])
         w = np.zeros(len(INDICATORS))
         w[use] = fit_weights(x_all[:, use], y)
@@ -121,7 +123,7 @@ def main() -> int:
         "overspeed_threshold": threshold,
         "mean_auc_by_overspeed_threshold": {str(t): round(a, 4) for t, a in by_threshold.items()},
         "DEFAULT_SCALES": scales,
-        "DEFAULT_WEIGHTS": weights["cmetric"],
+        "DEFAULT_WEIGHTS": weights["cmetric+speed"],
         "GRAPH_DEFAULT_WEIGHTS": weights["cmetric-graph"],
         "in_sample_auc": aucs,
     }

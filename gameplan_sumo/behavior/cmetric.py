@@ -181,11 +181,13 @@ class DegreeMemory:
         return self._count[slots].copy()
 
 
-@register_profile("cmetric")
+@register_profile("cmetric+speed")
 class CMetricProfile:
-    """Rolling CMetric zeta for every observed vehicle (the GamePlan bid)."""
+    """Rolling CMetric zeta for every observed vehicle: the graph indicators plus an
+    overspeeding indicator (the window's top speed over the limit), hence ``+speed``; the
+    calibration weights overspeeding most. ``cmetric-graph`` is the paper's graph-only form."""
 
-    name = "cmetric"
+    name = "cmetric+speed"
     default_weights = DEFAULT_WEIGHTS
 
     def __init__(self, config, context: ProfileContext) -> None:

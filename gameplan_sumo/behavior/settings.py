@@ -12,8 +12,13 @@ class BehaviorConfig:
     See ``docs/algorithms.md`` section 1 and ``gameplan_sumo/behavior/cmetric.py``.
     """
 
-    #: Registered profile name: ``cmetric`` or ``speed-ratio``.
-    profile: str = "cmetric"
+    #: Registered profile name (``gameplan-sumo show`` lists them; ``cmetric+speed``,
+    #: ``cmetric-graph`` the paper's graph-only CMetric, and the yardsticks ``speed-ratio``,
+    #: ``max-speed-ratio``).
+    profile: str = "cmetric+speed"
+    #: Which zeta a bid uses: ``current``, ``zone-entry`` (frozen when the vehicle first came
+    #: within the control zone) or ``trajectory-max`` (see ``behavior/bids.py``).
+    bid_memory: str = "current"
     #: Rolling observation window [s] (the paper's 5 s observation period).
     window_s: float = 5.0
     #: Traffic-graph radius mu: vehicles closer than this are neighbours [m].

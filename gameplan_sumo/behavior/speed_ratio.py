@@ -1,7 +1,9 @@
-"""The naive yardstick: observed speed over the lane's speed limit, averaged over the window.
+"""The naive yardsticks: observed speed over the lane's speed limit over the window, as a
+mean (``speed-ratio``) or as the window's top value (``max-speed-ratio``).
 
-A profile that any CMetric result should be compared with: aggressive drivers in the
-bundled population drive faster, so speed alone already says a lot.
+Profiles that any CMetric result should be compared with: aggressive drivers in the bundled
+population drive faster, so speed alone already says a lot. The mean includes braking on the
+approach; the maximum is what CMetric's overspeeding indicator looks at.
 """
 
 from __future__ import annotations
@@ -36,5 +38,22 @@ class SpeedRatioProfile:
         w, _ = self.window.window(slots, "on_lane")
         w = w * valid
         n = w.sum(axis=1)
-        zeta = np.where(n > 0, (r * w).sum(axis=1) / np.maximum(n, 1), 0.0)
-        return ProfileScores(snap.time_s, snap.ids, zeta, self.window.samples(slots) * self.dt)
+        return ProfileScores(
+            snap.time_s, snap.ids, self._combine(r, w, n), self.window.samples(slots) * self.dt
+        )
+
+    @staticmethod
+    def _combine(ratio: np.ndarray, weight: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """Mean of the samples on normal lanes (0 without any)."""
+        return np.where(n > 0, (ratio * weight).sum(axis=1) / np.maximum(n, 1), 0.0)
+
+
+@register_profile("max-speed-ratio")
+class MaxSpeedRatioProfile(SpeedRatioProfile):
+    """zeta = the window's highest speed / lane speed limit (samples on normal lanes only)."""
+
+    name = "max-speed-ratio"
+
+    @staticmethod
+    def _combine(ratio: np.ndarray, weight: np.ndarray, n: np.ndarray) -> np.ndarray:
+        return np.where(n > 0, np.max(ratio * weight, axis=1), 0.0)

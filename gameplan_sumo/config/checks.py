@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..behavior import INDICATORS, available_profiles
+from ..behavior.bids import BID_MEMORY_MODES
 from ..control import available_strategies
 from ..model.errors import ScenarioError
 from .schema import SCHEMA_VERSION, Scenario
@@ -69,7 +70,13 @@ def check_values(s: Scenario) -> None:
     need(
         b.profile in available_profiles(),
         "behavior.profile",
-        f"unknown profile {b.profile!r} (available: {', '.join(available_profiles())})",
+        f"unknown profile {b.profile!r} (available: {', '.join(available_profiles())})"
+        + ("; 'cmetric' is now named 'cmetric+speed'" if b.profile == "cmetric" else ""),
+    )
+    need(
+        b.bid_memory in BID_MEMORY_MODES,
+        "behavior.bid_memory",
+        f"must be one of {', '.join(BID_MEMORY_MODES)}, got {b.bid_memory!r}",
     )
     need(b.window_s > 0, "behavior.window_s", f"must be > 0, got {b.window_s}")
     need(b.window_s >= 2 * s.step_length_s, "behavior.window_s", "must cover at least two steps")

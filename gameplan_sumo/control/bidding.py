@@ -1,6 +1,7 @@
 """How each strategy bids in a junction auction (pure; sees only snapshots).
 
-- ``gameplan``: bid = the behaviour profile's zeta (CMetric by default);
+- ``gameplan``: bid = the behaviour profile's zeta (CMetric by default), as the bid memory
+  keeps it;
 - ``fifo``: bid = time since the vehicle entered the control zone (first come, first served);
 - ``random``: bid = a number drawn once per vehicle, independent of its behaviour;
 - ``economic``: money (Carlino et al. 2013): each vehicle has a wallet, bids a share of it,
@@ -17,6 +18,7 @@ from typing import Protocol
 import numpy as np
 
 from ..behavior import BehaviorProfile
+from ..behavior.bids import BidMemory
 from ..model.snapshot import Snapshot
 from .auction import AuctionResult
 
@@ -39,17 +41,18 @@ class Bidder(Protocol):
 
 
 class ProfileBids:
-    """GamePlan: the bid is the vehicle's current behaviour score zeta."""
+    """GamePlan: the bid is the vehicle's behaviour score zeta, as its bid memory keeps it
+    (``behavior.bid_memory``: now, at zone entry, or the trajectory's maximum)."""
 
-    def __init__(self, profile: BehaviorProfile) -> None:
+    def __init__(self, profile: BehaviorProfile, memory: BidMemory) -> None:
         self.profile = profile
-        self._zeta: dict[str, float] = {}
+        self.memory = memory
 
     def observe(self, snap: Snapshot) -> None:
-        self._zeta = self.profile.update(snap).as_dict()
+        self.memory.update(snap, self.profile.update(snap))
 
     def bids(self, junction, agents, queued, zone_entry_s, now_s):
-        return {a: max(0.0, self._zeta.get(a, 0.0)) for a in agents}
+        return {a: self.memory.bid(a) for a in agents}
 
     def on_release(self, vehicle, result):
         pass

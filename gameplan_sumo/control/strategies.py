@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..behavior import make_profile
+from ..behavior.bids import BidMemory
+from ..model.agents import ActiveAgentIndex
 from .bidding import Bidder, EconomicBids, FifoBids, ProfileBids, RandomBids
 from .registry import StrategyContext, register_strategy
 from .turns import TurnController
@@ -23,8 +25,10 @@ def _turn_controller(ctx: StrategyContext, name: str, bidder: Bidder) -> TurnCon
 @register_strategy("gameplan")
 def _gameplan(ctx: StrategyContext) -> TurnController:
     """GamePlan: the position auction with bid = the behaviour profile's zeta."""
-    profile = make_profile(ctx.behavior.profile, ctx.behavior, ctx.profile_context)
-    return _turn_controller(ctx, "gameplan", ProfileBids(profile))
+    b = ctx.behavior
+    profile = make_profile(b.profile, b, ctx.profile_context)
+    zones = ActiveAgentIndex(ctx.network.junctions.values(), ctx.control.zone_length_m)
+    return _turn_controller(ctx, "gameplan", ProfileBids(profile, BidMemory(b.bid_memory, zones)))
 
 
 @register_strategy("fifo")

@@ -26,13 +26,14 @@ import pandas as pd
 from scipy import stats
 
 from ..behavior import BehaviorProfile, available_profiles, context_for, make_profile
+from ..behavior.bids import BidMemory
 from ..behavior.cmetric import DEFAULT_SCALES, DEFAULT_WEIGHTS, GRAPH_DEFAULT_WEIGHTS
 from ..config.loading import load_scenario
 from ..config.schema import Scenario
 from ..model.agents import ActiveAgentIndex
 from ..model.snapshot import Snapshot
 from ..run import PreparedRun, prepare_run, run
-from ..run.files import VEHICLES, write_atomic, write_json, write_parquet
+from ..run.files import AUCTIONS, VEHICLES, write_atomic, write_json, write_parquet
 from ..sumo.binaries import sumo_version
 from .pool import local_executor
 from .stats import mean_ci
@@ -40,12 +41,17 @@ from .stats import mean_ci
 
 @dataclass
 class ActivationRecorder:
-    """Observer: updates every profile each step and records zeta at first activation."""
+    """Observer: updates every profile each step, records zeta at first activation, and
+    the bid each profile would give (through the scenario's bid memory) to every active
+    agent at every step, for joining with the auctions after the run."""
 
     profiles: dict[str, BehaviorProfile]
+    memories: dict[str, BidMemory]
     index: ActiveAgentIndex
     window_s: float
     rows: list[dict] = field(default_factory=list)
+    #: (junction, time [s], vehicle) -> bid per profile, for every active agent.
+    bids: dict[tuple[str, float, str], dict[str, float]] = field(default_factory=dict)
     _done: set[str] = field(default_factory=set)
 
     @classmethod
@@ -54,14 +60,20 @@ class ActivationRecorder:
         context = context_for(prep.network, s.step_length_s, s.speed_limit_m_s)
         profiles = {name: make_profile(name, s.behavior, context) for name in profile_names}
         index = ActiveAgentIndex(prep.network.junctions.values(), s.control.zone_length_m)
-        return cls(profiles, index, s.behavior.window_s)
+        memories = {name: BidMemory(s.behavior.bid_memory, index) for name in profile_names}
+        return cls(profiles, memories, index, s.behavior.window_s)
 
     def observe(self, snap: Snapshot) -> None:
         scores = {name: p.update(snap) for name, p in self.profiles.items()}
+        for name, memory in self.memories.items():
+            memory.update(snap, scores[name])
         observed = next(iter(scores.values())).observed_s
         for jid, leads in self.index.leads(snap).items():
             for i in leads:
                 vid = snap.ids[i]
+                self.bids[(jid, snap.time_s, vid)] = {
+                    name: memory.bid(vid) for name, memory in self.memories.items()
+                }
                 if vid in self._done:
                     continue
                 self._done.add(vid)
@@ -79,11 +91,17 @@ class ActivationRecorder:
                 self.rows.append(row)
 
 
+#: Profiles are scored where they are used: under the GamePlan controller, with full
+#: compliance, so that held vehicles stand at stop lines as in the auction studies.
+SCORED_UNDER = ("strategy=gameplan", "compliance=full")
+
+
 def score_run(
     scenario: Scenario, profile_names: Sequence[str], keep_dir: Path | None = None
-) -> pd.DataFrame:
-    """Run ``scenario`` once; one row per vehicle scored after a full window, with its
-    ground truth (class, valuation) joined for evaluation."""
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Run ``scenario`` once. Returns (first activation: one row per vehicle scored after a
+    full window; at auction: one row per agent of every auction, with each profile's bid),
+    both with the ground truth (class, valuation) joined for evaluation."""
     prep = prepare_run(scenario)
     recorder = ActivationRecorder.for_run(prep, profile_names)
     with tempfile.TemporaryDirectory(prefix="gameplan-sumo-profile-") as tmp:
@@ -93,14 +111,40 @@ def score_run(
             out / VEHICLES,
             columns=["vehicle_id", "driver_class", "aggressive", "valuation"],
         )
+        auctions = (
+            pd.read_parquet(out / AUCTIONS, columns=["auction_id", "junction", "time_s", "order"])
+            if (out / AUCTIONS).is_file()
+            else pd.DataFrame(columns=["auction_id", "junction", "time_s", "order"])
+        )
     scored = pd.DataFrame(recorder.rows)
-    if scored.empty:
-        return scored
-    scored = scored[scored["full_window"]].merge(truth, on="vehicle_id", how="inner")
-    scored.insert(0, "seed", scenario.seed)
-    scored.insert(0, "network", scenario.network)
-    scored.insert(0, "scenario", scenario.name)
-    return scored
+    if not scored.empty:
+        scored = scored[scored["full_window"]].merge(truth, on="vehicle_id", how="inner")
+    at_auction = _auction_bids(auctions, recorder.bids, profile_names).merge(
+        truth, on="vehicle_id", how="inner"
+    )
+    for frame in (scored, at_auction):
+        frame.insert(0, "seed", scenario.seed)
+        frame.insert(0, "network", scenario.network)
+        frame.insert(0, "scenario", scenario.name)
+    return scored, at_auction
+
+
+def _auction_bids(
+    auctions: pd.DataFrame,
+    bids: dict[tuple[str, float, str], dict[str, float]],
+    profile_names: Sequence[str],
+) -> pd.DataFrame:
+    """One row per agent of every auction: the bid each profile gave it at that moment."""
+    rows = []
+    for a in auctions.itertuples(index=False):
+        for vid in a.order:
+            seen = bids.get((a.junction, a.time_s, vid))
+            if seen is None:
+                continue
+            row = {"auction_id": a.auction_id, "agents": len(a.order), "vehicle_id": vid}
+            rows.append(row | {f"bid_{p}": seen[p] for p in profile_names})
+    columns = ["auction_id", "agents", "vehicle_id", *(f"bid_{p}" for p in profile_names)]
+    return pd.DataFrame(rows, columns=columns)
 
 
 def roc_auc(scores: np.ndarray, positive: np.ndarray) -> float:
@@ -119,33 +163,66 @@ def spearman(a: np.ndarray, b: np.ndarray) -> float:
     return float(stats.spearmanr(a, b).statistic)
 
 
-def summarise(scored: pd.DataFrame, profile_names: Sequence[str]) -> dict[str, dict[str, Any]]:
-    """Per scenario and profile: AUC and Spearman per seed, mean and 95 % CI across seeds."""
+def within_auction_concordance(bids: pd.DataFrame, column: str) -> float:
+    """Over every pair of agents of one auction whose valuations differ: the share the bids
+    order as the valuations do (a tie in bids counts half). 1 = every auction ordered by v."""
+    agree = pairs = 0.0
+    for _auction, g in bids.groupby("auction_id", sort=False):
+        if len(g) < 2:
+            continue
+        b, v = g[column].to_numpy(), g["valuation"].to_numpy()
+        db, dv = np.subtract.outer(b, b), np.subtract.outer(v, v)
+        upper = np.triu(np.ones_like(db, dtype=bool), 1) & (dv != 0)
+        pairs += upper.sum()
+        agree += (np.sign(db[upper]) == np.sign(dv[upper])).sum() + 0.5 * (db[upper] == 0).sum()
+    return agree / pairs if pairs else math.nan
+
+
+def _figure(values: list[float]) -> dict[str, Any]:
+    mean, ci = mean_ci(values)
+    return {"mean": _r(mean), "ci95": _r(ci), "per_seed": [_r(v) for v in values]}
+
+
+def _ranking(group: pd.DataFrame, column: str) -> tuple[list[float], list[float]]:
+    aucs, rhos = [], []
+    for _seed, g in group.groupby("seed"):
+        aucs.append(roc_auc(g[column].to_numpy(), g["aggressive"].to_numpy(bool)))
+        rhos.append(spearman(g[column].to_numpy(), g["valuation"].to_numpy()))
+    return aucs, rhos
+
+
+def summarise(
+    scored: pd.DataFrame, profile_names: Sequence[str], at_auction: pd.DataFrame | None = None
+) -> dict[str, dict[str, Any]]:
+    """Per scenario and profile: AUC and Spearman per seed at first activation, mean and
+    95 % CI across seeds; with ``at_auction`` also the same of the bids at every auction,
+    the within-auction concordance with the valuations, and the share of zero bids."""
     results: dict[str, dict[str, Any]] = {}
     for name, group in scored.groupby("scenario", sort=False):
+        bids = at_auction[at_auction["scenario"] == name] if at_auction is not None else None
         per_profile = {}
         for profile in profile_names:
-            col = f"zeta_{profile}"
-            aucs, rhos = [], []
-            for _seed, g in group.groupby("seed"):
-                aucs.append(roc_auc(g[col].to_numpy(), g["aggressive"].to_numpy(bool)))
-                rhos.append(spearman(g[col].to_numpy(), g["valuation"].to_numpy()))
-            auc_mean, auc_ci = mean_ci(aucs)
-            rho_mean, rho_ci = mean_ci(rhos)
+            aucs, rhos = _ranking(group, f"zeta_{profile}")
             per_profile[profile] = {
-                "roc_auc": {
-                    "mean": _r(auc_mean),
-                    "ci95": _r(auc_ci),
-                    "per_seed": [_r(a) for a in aucs],
-                },
-                "spearman_valuation": {
-                    "mean": _r(rho_mean),
-                    "ci95": _r(rho_ci),
-                    "per_seed": [_r(r) for r in rhos],
-                },
+                "roc_auc": _figure(aucs),
+                "spearman_valuation": _figure(rhos),
                 "vehicles": int(len(group)),
                 "vehicles_aggressive": int(group["aggressive"].sum()),
             }
+            if bids is not None and len(bids):
+                col = f"bid_{profile}"
+                b_aucs, b_rhos = _ranking(bids, col)
+                concordance = [within_auction_concordance(g, col) for _s, g in bids.groupby("seed")]
+                zero = bids[col] == 0
+                per_profile[profile]["at_auction"] = {
+                    "roc_auc": _figure(b_aucs),
+                    "spearman_valuation": _figure(b_rhos),
+                    "within_auction_concordance": _figure(concordance),
+                    "zero_bid_share_aggressive": _r(float(zero[bids["aggressive"]].mean())),
+                    "zero_bid_share_conservative": _r(float(zero[~bids["aggressive"]].mean())),
+                    "bids": int(len(bids)),
+                    "auctions": int(bids.groupby(["seed", "auction_id"]).ngroups),
+                }
         results[str(name)] = {"network": str(group["network"].iloc[0]), "profiles": per_profile}
     return results
 
@@ -156,8 +233,8 @@ def _r(x: float) -> float | None:
 
 def _score_job(
     path: str, overrides: Sequence[str], seed: int, profiles: Sequence[str]
-) -> pd.DataFrame:
-    return score_run(load_scenario(path, [*overrides, f"seed={seed}"]), profiles)
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    return score_run(load_scenario(path, [*SCORED_UNDER, *overrides, f"seed={seed}"]), profiles)
 
 
 def evaluate(
@@ -170,10 +247,13 @@ def evaluate(
     progress: Callable[[int, int], None] | None = None,
     command: str = "",
 ) -> dict[str, Any]:
-    """Score every (scenario, seed) and write ``profile_eval.json``, ``scores.parquet`` and
-    ``zeta_by_class.png`` into ``out_dir``; returns the JSON document."""
+    """Score every (scenario, seed) and write ``profile_eval.json``, ``scores.parquet``,
+    ``bids.parquet`` and ``zeta_by_class.png`` into ``out_dir``; returns the JSON document.
+    Runs are made under ``SCORED_UNDER`` (the GamePlan controller, full compliance) unless
+    ``overrides`` say otherwise."""
     profiles = list(profiles or available_profiles())
-    scenarios = [load_scenario(p, overrides) for p in scenario_paths]  # fail early on bad input
+    # fail early on bad input
+    scenarios = [load_scenario(p, [*SCORED_UNDER, *overrides]) for p in scenario_paths]
     for scn in scenarios:
         prepare_run(scn)
     jobs = [(str(p), tuple(overrides), seed) for p in scenario_paths for seed in seeds]
@@ -185,8 +265,11 @@ def evaluate(
             frames.append(fut.result())
             if progress:
                 progress(done, len(jobs))
-    scored = pd.concat(frames, ignore_index=True).sort_values(
+    scored = pd.concat([f for f, _ in frames], ignore_index=True).sort_values(
         ["scenario", "seed", "time_s", "vehicle_id"]
+    )
+    at_auction = pd.concat([b for _, b in frames], ignore_index=True).sort_values(
+        ["scenario", "seed", "auction_id", "vehicle_id"]
     )
     out_dir.mkdir(parents=True, exist_ok=True)
     doc = {
@@ -206,13 +289,16 @@ def evaluate(
                 "overspeeding": 0.0,
             },
             "cmetric_scales": {**DEFAULT_SCALES, **scenarios[0].behavior.scales},
+            "scored_under": list(SCORED_UNDER),
             "scored_when": "first step a vehicle is an active agent (lead inside the control zone) "
-            "after a full observation window",
+            "after a full observation window; at_auction: the bid (through behavior.bid_memory) "
+            "of every agent at every auction it took part in",
             "ci": "95 % t-interval across seeds",
         },
-        "results": summarise(scored, profiles),
+        "results": summarise(scored, profiles, at_auction),
     }
     write_parquet(out_dir / "scores.parquet", scored)
+    write_parquet(out_dir / "bids.parquet", at_auction)
     write_atomic(out_dir / "zeta_by_class.png", lambda p: plot_distributions(scored, profiles, p))
     write_json(out_dir / "profile_eval.json", doc)
     return doc

@@ -1,59 +1,49 @@
-"""Reports of a sweep: tables with mean ± 95 % CI across seeds, shaped like the paper's, and plots.
+"""Reports of a sweep: numeric tables, paired comparisons, the paper's table shapes, plots.
 
 ``gameplan-sumo report DIR`` reads ``DIR/runs.parquet`` and writes into ``DIR/report/``:
 
-- ``summary.md|csv``: every cell of the sweep (block and parameters), key metrics;
-- ``auctions_table.md|csv``: the paper's ``comp_auctions`` shape: strategies x (block, value),
-  the share of episodes with a collision [%] (per 1000 vehicles for flow runs);
-- ``accuracy_table.md|csv``: the paper's ``accuracy`` shape: strategies x vehicles per
-  episode, collision / deadlock / success rates [%];
+- ``summary.csv``: one row per cell (block and parameters) and metric, numeric ``mean``,
+  ``ci_low``, ``ci_high``, ``n`` and the interval used; ``summary.md``: the same, one row per
+  cell, with a caption;
+- ``comparisons.csv|md``: every strategy against ``gameplan`` on common seeds (mean
+  difference, Wilcoxon signed-rank p value, Holm-adjusted p value, n);
+- ``auctions_table.md``: the paper's ``comp_auctions`` shape: strategies x (block: value), the
+  share of episodes with a collision [%] (per 1000 vehicles for flow runs);
+- ``accuracy_table.md``: the paper's ``accuracy`` shape: strategies x vehicles per episode,
+  collision / deadlock / success rates [%];
 - ``collisions_vs_aggressive_share.png`` and ``time_loss_vs_density.png`` where the sweep
   varies those parameters.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..run.files import SWEEP_RUNS, write_atomic, write_text
-from .stats import format_ci, mean_ci
-
-METRICS = {
-    "episode_collision_rate": "episodes with a collision",
-    "episode_deadlock_rate": "episodes with a deadlock",
-    "episode_success_rate": "successful episodes",
-    "collisions": "collisions",
-    "collisions_per_1000_veh": "collisions /1000 veh",
-    "collisions_per_100_auctions": "collisions /100 auctions",
-    "deadlocks": "deadlocks",
-    "deadlocks_unresolved": "unresolved deadlocks",
-    "forced_releases": "watchdog releases",
-    "defections": "defections",
-    "time_welfare": "welfare (v/t)",
-    "welfare_efficiency": "welfare efficiency",
-    "mean_welfare": "welfare per auction",
-    "mean_time_loss_s": "mean time loss [s]",
-    "p95_time_loss_s": "p95 time loss [s]",
-    "vehicles_arrived": "vehicles arrived",
-}
+from .tables import (
+    INTERVALS,
+    METRIC_BY_KEY,
+    METRICS,
+    MIN_SEEDS,
+    Metric,
+    cell_keys,
+    comparisons,
+    constant_params,
+    summary_long,
+    thin_cells,
+)
 
 
-def _fmt(value: object) -> str:
-    """2.0 -> '2' (parameters become floats where other blocks leave them empty)."""
-    if isinstance(value, float) and value.is_integer():
-        return str(int(value))
-    return str(value)
+@dataclass
+class Report:
+    """What ``write_report`` wrote, and the warnings a reader must see."""
 
-
-def _params(df: pd.DataFrame) -> list[str]:
-    return [c for c in df.columns if c.startswith("param.")]
-
-
-def _varying(df: pd.DataFrame, exclude: tuple[str, ...] = ("param.strategy",)) -> list[str]:
-    return [c for c in _params(df) if c not in exclude and df[c].astype(str).nunique() > 1]
+    files: list[Path] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
 
 
 def load_runs(out_dir: Path) -> pd.DataFrame:
@@ -61,27 +51,65 @@ def load_runs(out_dir: Path) -> pd.DataFrame:
     return runs[runs["status"] == "done"].copy()
 
 
-def summary_table(runs: pd.DataFrame) -> pd.DataFrame:
-    """One row per sweep cell (block and parameters), mean ± CI of each metric across seeds."""
-    keys = ["block", *_params(runs)]
+def _fmt(value: object) -> str:
+    """2.0 -> '2' (parameters become floats where other blocks leave them empty)."""
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    return "" if value is None or (isinstance(value, float) and np.isnan(value)) else str(value)
+
+
+def _varying(df: pd.DataFrame, exclude: tuple[str, ...] = ("param.strategy",)) -> list[str]:
+    return [
+        c
+        for c in cell_keys(df)
+        if c.startswith("param.") and c not in exclude and df[c].astype(str).nunique() > 1
+    ]
+
+
+def _caption(metrics: list[Metric], n: str, extra: str = "") -> str:
+    methods = sorted({INTERVALS[_method(m)] for m in metrics})
+    units = "; ".join(f"{m.label} [{m.unit}]" for m in metrics)
+    return f"{units}. Mean [95 % interval]: {', '.join(methods)}; n = {n}.{extra}"
+
+
+def _method(m: Metric) -> str:
+    return {"proportion": "wilson", "rate": "poisson", "count": "poisson", "mean": "t"}[m.kind]
+
+
+def summary_markdown(runs: pd.DataFrame, long: pd.DataFrame) -> str:
+    """One row per cell, one column per metric (mean [low, high]); constant parameters above."""
+    keys = [k for k in cell_keys(runs) if k not in {f"param.{c}" for c in constant_params(runs)}]
+    metrics = [m for m in METRICS if m.key in set(long["metric"])]
     rows = []
-    for cell, g in runs.groupby(keys, dropna=False, sort=False):
-        row = dict(zip(keys, cell if isinstance(cell, tuple) else (cell,), strict=True))
-        row["seeds"] = g["seed"].nunique()
-        for m, label in METRICS.items():
-            if m in g and g[m].notna().any():
-                row[label] = format_ci(g[m].astype(float), 3)
+    for cell, g in long.groupby(cell_keys(runs), dropna=False, sort=False):
+        values = dict(
+            zip(cell_keys(runs), cell if isinstance(cell, tuple) else (cell,), strict=True)
+        )
+        row = {k.removeprefix("param."): _fmt(values[k]) for k in keys}
+        row["seeds"] = str(int(g["n"].max()))
+        for m in metrics:
+            hit = g[g["metric"] == m.key]
+            if len(hit):
+                r = hit.iloc[0]
+                row[f"{m.label} [{m.unit}]"] = _cell(r["mean"], r["ci_low"], r["ci_high"])
         rows.append(row)
-    table = pd.DataFrame(rows)
-    table.columns = [c.removeprefix("param.") for c in table.columns]
-    return table.dropna(axis=1, how="all")
+    table = pd.DataFrame(rows).replace({np.nan: ""})
+    n = f"{long['n'].min()}-{long['n'].max()} seeds per cell" if len(long) else "0"
+    return _markdown(table, _caption(metrics, n), constant_params(runs))
 
 
-def _rate(g: pd.DataFrame) -> str:
+def _cell(mean: float, low: float, high: float, digits: int = 2) -> str:
+    if np.isnan(mean):
+        return "n/a"
+    if np.isnan(low):
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def _paper_metric(g: pd.DataFrame) -> Metric:
     """The paper's collision figure: % of episodes with a collision (or /1000 veh in flow)."""
-    if g["episode_collision_rate"].notna().any() if "episode_collision_rate" in g else False:
-        return format_ci(100 * g["episode_collision_rate"].astype(float), 2)
-    return format_ci(g["collisions_per_1000_veh"].astype(float), 2)
+    episodes = "episode_collision_rate" in g and g["episode_collision_rate"].notna().any()
+    return METRIC_BY_KEY["episode_collision_rate" if episodes else "collisions_per_1000_veh"]
 
 
 def auctions_table(runs: pd.DataFrame) -> pd.DataFrame:
@@ -94,7 +122,8 @@ def auctions_table(runs: pd.DataFrame) -> pd.DataFrame:
             name = block or (axis.removeprefix("param.") if axis else "")
             label = f"{name}: {_fmt(value)}" if axis else str(name)
             for strategy, gs in g.groupby("param.strategy", sort=False):
-                columns.setdefault(label, {})[strategy] = _rate(gs)
+                e = _paper_metric(gs).estimate(gs)
+                columns.setdefault(label, {})[strategy] = e.format(2)
     return pd.DataFrame(columns).rename_axis("strategy").reset_index()
 
 
@@ -103,18 +132,23 @@ def accuracy_table(runs: pd.DataFrame) -> pd.DataFrame:
     if "param.demand.episode_vehicles" not in runs:
         return pd.DataFrame()
     out: dict[str, dict[str, str]] = {}
+    keys = ("episode_collision_rate", "episode_deadlock_rate", "episode_success_rate")
     for n, g in runs.groupby("param.demand.episode_vehicles", sort=True):
         for strategy, gs in g.groupby("param.strategy", sort=False):
-            cells = [
-                format_ci(100 * gs[m].astype(float), 1)
-                for m in ("episode_collision_rate", "episode_deadlock_rate", "episode_success_rate")
-            ]
+            cells = [METRIC_BY_KEY[k].estimate(gs).format(1) for k in keys]
             out.setdefault(f"{_fmt(n)} vehicles (C / D / S)", {})[strategy] = " / ".join(cells)
     return pd.DataFrame(out).rename_axis("strategy").reset_index()
 
 
-def _plot(runs: pd.DataFrame, x: str, y: str, ylabel: str, path: Path, scale: float = 1.0) -> bool:
-    if x not in runs or y not in runs:
+#: Axis labels of the parameters plots run along.
+AXIS_LABELS = {
+    "param.drivers.aggressive_share": "share of aggressive drivers",
+    "param.demand.veh_per_hour": "demand per approach [veh/h]",
+}
+
+
+def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
+    if x not in runs or metric.key not in runs:
         return False
     # only the blocks that sweep x: elsewhere x is held fixed while other things vary
     runs = pd.concat(
@@ -127,17 +161,26 @@ def _plot(runs: pd.DataFrame, x: str, y: str, ylabel: str, path: Path, scale: fl
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for strategy, g in runs.groupby("param.strategy", sort=False):
-        xs, ms, hs = [], [], []
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    strategies = list(dict.fromkeys(runs["param.strategy"]))
+    xs_all = np.sort(runs[x].astype(float).unique())
+    step = float(np.min(np.diff(xs_all))) if len(xs_all) > 1 else 1.0
+    for k, strategy in enumerate(strategies):
+        g = runs[runs["param.strategy"] == strategy]
+        xs, ms, lo, hi = [], [], [], []
         for value, gv in g.groupby(x, sort=True):
-            m, h = mean_ci(scale * gv[y].astype(float))
-            xs.append(float(value))
-            ms.append(m)
-            hs.append(0.0 if np.isnan(h) else h)
-        ax.errorbar(xs, ms, yerr=hs, marker="o", capsize=3, label=str(strategy))
-    ax.set_xlabel(x.removeprefix("param."))
-    ax.set_ylabel(ylabel)
+            e = metric.estimate(gv)
+            xs.append(float(value) + (k - (len(strategies) - 1) / 2) * 0.06 * step)
+            ms.append(e.mean)
+            lo.append(0.0 if np.isnan(e.ci_low) else e.mean - e.ci_low)
+            hi.append(0.0 if np.isnan(e.ci_high) else e.ci_high - e.mean)
+        ax.errorbar(xs, ms, yerr=[lo, hi], marker="o", capsize=3, label=str(strategy))
+    ax.set_xlabel(AXIS_LABELS.get(x, x.removeprefix("param.")))
+    ax.set_ylabel(f"{metric.label} [{metric.unit}]")
+    ax.set_title(
+        f"error bars: {INTERVALS[_method(metric)]}; series offset sideways to stay apart",
+        fontsize=8,
+    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -146,50 +189,70 @@ def _plot(runs: pd.DataFrame, x: str, y: str, ylabel: str, path: Path, scale: fl
     return True
 
 
-def write_report(out_dir: Path, fmt: str = "md") -> list[Path]:
-    """Write every table and plot the sweep supports; returns the files written."""
+def write_report(out_dir: Path) -> Report:
+    """Write every table and plot the sweep supports; returns the files and warnings."""
     runs = load_runs(out_dir)
     folder = out_dir / "report"
     folder.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, table in (
-        ("summary", summary_table(runs)),
-        ("auctions_table", auctions_table(runs)),
-        ("accuracy_table", accuracy_table(runs)),
+    report = Report()
+    thin = thin_cells(runs)
+    if thin:
+        report.warnings.append(
+            f"{len(thin)} cell(s) with fewer than {MIN_SEEDS} seeds, their intervals say little: "
+            + "; ".join(thin[:5])
+            + (" ..." if len(thin) > 5 else "")
+        )
+    long = summary_long(runs)
+    if not long.empty:
+        report.files.append(
+            write_atomic(folder / "summary.csv", lambda p: long.to_csv(p, index=False))
+        )
+        report.files.append(write_text(folder / "summary.md", summary_markdown(runs, long)))
+    comp = comparisons(runs)
+    if not comp.empty:
+        report.files.append(
+            write_atomic(folder / "comparisons.csv", lambda p: comp.to_csv(p, index=False))
+        )
+        caption = (
+            "Each strategy minus gameplan on the same seeds (same demand and drivers): mean "
+            "difference, Wilcoxon signed-rank p value, Holm-adjusted across the strategies of a "
+            "cell and metric; n = common seeds."
+        )
+        report.files.append(write_text(folder / "comparisons.md", _markdown(comp, caption)))
+    for name, table, metrics in (
+        ("auctions_table", auctions_table(runs), [_paper_metric(runs)]),
+        ("accuracy_table", accuracy_table(runs), [METRIC_BY_KEY["episode_collision_rate"]]),
     ):
-        if table.empty:
-            continue
-        path = folder / f"{name}.{fmt}"
-        if fmt == "csv":
-            write_atomic(path, lambda p, t=table: t.to_csv(p, index=False))
-        else:
-            write_text(path, _markdown(table))
-        written.append(path)
-    episode = "episode_collision_rate" in runs and runs["episode_collision_rate"].notna().any()
-    y, label, scale = (
-        ("episode_collision_rate", "episodes with a collision [%]", 100.0)
-        if episode
-        else ("collisions_per_1000_veh", "collisions per 1000 vehicles", 1.0)
-    )
+        if not table.empty:
+            text = _markdown(table, _caption(metrics, "seeds per cell as in summary.md"))
+            report.files.append(write_text(folder / f"{name}.md", text))
     plots = (
-        ("param.drivers.aggressive_share", y, label, "collisions_vs_aggressive_share.png", scale),
-        (
-            "param.demand.veh_per_hour",
-            "mean_time_loss_s",
-            "mean time loss [s]",
-            "time_loss_vs_density.png",
-            1.0,
-        ),
+        ("param.drivers.aggressive_share", _paper_metric(runs), "collisions_vs_aggressive_share"),
+        ("param.demand.veh_per_hour", METRIC_BY_KEY["mean_time_loss_s"], "time_loss_vs_density"),
     )
-    for x, metric, ylabel, name, sc in plots:
-        if _plot(runs, x, metric, ylabel, folder / name, sc):
-            written.append(folder / name)
-    return written
+    for x, metric, name in plots:
+        if _plot(runs, x, metric, folder / f"{name}.png"):
+            report.files.append(folder / f"{name}.png")
+    return report
 
 
-def _markdown(table: pd.DataFrame) -> str:
-    cols = [str(c) for c in table.columns]
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+def _markdown(table: pd.DataFrame, caption: str = "", constants: dict | None = None) -> str:
+    lines = []
+    if constants:
+        lines += [
+            "Fixed in every run: " + ", ".join(f"`{k}={_fmt(v)}`" for k, v in constants.items()),
+            "",
+        ]
+    cols = [str(c).removeprefix("param.") for c in table.columns]
+    lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, row in table.iterrows():
-        lines.append("| " + " | ".join("" if pd.isna(v) else str(v) for v in row) + " |")
+        lines.append("| " + " | ".join(_show(v) for v in row) + " |")
+    if caption:
+        lines += ["", caption]
     return "\n".join(lines) + "\n"
+
+
+def _show(value: object) -> str:
+    if isinstance(value, float):
+        return "" if np.isnan(value) else f"{value:.4g}"
+    return "" if value is None else str(value)

@@ -1,21 +1,61 @@
-"""Replication statistics: means with t-based confidence intervals across seeds."""
+"""Replication statistics: intervals across seeds that respect what a metric is, and paired
+tests on common seeds.
+
+- rates of episodes (k of n episodes had a collision): Wilson score interval on the pooled
+  episodes, never outside [0, 1];
+- counts (collisions, deadlocks, defections per run) and counts per exposure (collisions per
+  1000 vehicles): exact Poisson (Garwood) interval on the pooled count, never below 0;
+- continuous figures (time loss, welfare): t-interval of the mean across seeds.
+
+Every strategy of a sweep cell runs on the same seeds (the same demand and drivers), so
+strategies are compared pairwise per seed: Wilcoxon signed-rank on the per-seed
+differences, Holm-corrected across the comparisons of one family.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats
 
+CONFIDENCE = 0.95
 
-def mean_ci(values: Iterable[float], confidence: float = 0.95) -> tuple[float, float]:
+
+@dataclass(frozen=True)
+class Estimate:
+    """A figure across seeds: its mean, a 95 % interval, how many seeds, and how."""
+
+    mean: float
+    ci_low: float
+    ci_high: float
+    #: Seeds (replications) behind the figure.
+    n: int
+    #: ``t`` (t-interval of the mean), ``wilson`` (pooled episodes), ``poisson`` (pooled counts).
+    method: str
+
+    def format(self, digits: int = 2) -> str:
+        """``mean [low, high]`` for a table cell (``mean`` alone with a single seed)."""
+        if math.isnan(self.mean):
+            return "n/a"
+        if math.isnan(self.ci_low):
+            return f"{self.mean:.{digits}f}"
+        return f"{self.mean:.{digits}f} [{self.ci_low:.{digits}f}, {self.ci_high:.{digits}f}]"
+
+
+def _finite(values: Iterable[float]) -> np.ndarray:
+    x = np.asarray(list(values), dtype=float)
+    return x[~np.isnan(x)]
+
+
+def mean_ci(values: Iterable[float], confidence: float = CONFIDENCE) -> tuple[float, float]:
     """Mean and half-width of its two-sided t confidence interval (NaN half-width for n < 2).
 
     Use across replications (seeds), never across vehicles of one run.
     """
-    x = np.asarray(list(values), dtype=float)
-    x = x[~np.isnan(x)]
+    x = _finite(values)
     if len(x) == 0:
         return math.nan, math.nan
     mean = float(x.mean())
@@ -25,11 +65,92 @@ def mean_ci(values: Iterable[float], confidence: float = 0.95) -> tuple[float, f
     return mean, float(stats.t.ppf(0.5 + confidence / 2, len(x) - 1)) * sem
 
 
-def format_ci(values: Iterable[float], digits: int = 2) -> str:
-    """``mean ± half-width`` for a table cell."""
-    mean, half = mean_ci(values)
-    if math.isnan(mean):
-        return "n/a"
-    if math.isnan(half):
-        return f"{mean:.{digits}f}"
-    return f"{mean:.{digits}f} ± {half:.{digits}f}"
+def t_estimate(values: Iterable[float]) -> Estimate:
+    """Mean across seeds with its t-interval."""
+    x = _finite(values)
+    mean, half = mean_ci(x)
+    return Estimate(mean, mean - half, mean + half, len(x), "t")
+
+
+def wilson_interval(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Wilson score interval of a proportion k / n (inside [0, 1]; (nan, nan) for n = 0)."""
+    if n <= 0:
+        return math.nan, math.nan
+    z = float(stats.norm.ppf(0.5 + confidence / 2))
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    low = 0.0 if k <= 0 else min(p, max(0.0, centre - half))
+    high = 1.0 if k >= n else max(p, min(1.0, centre + half))
+    return low, high
+
+
+def proportion_estimate(successes: Sequence[float], trials: Sequence[float]) -> Estimate:
+    """Pooled proportion over seeds (e.g. episodes with a collision / episodes)."""
+    k, n = float(np.nansum(successes)), float(np.nansum(trials))
+    seeds = int(np.sum(~np.isnan(np.asarray(trials, dtype=float))))
+    if n <= 0:
+        return Estimate(math.nan, math.nan, math.nan, seeds, "wilson")
+    low, high = wilson_interval(round(k), round(n))
+    return Estimate(k / n, low, high, seeds, "wilson")
+
+
+def poisson_interval(count: float, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Exact (Garwood) interval of a Poisson mean given an observed ``count`` (low >= 0)."""
+    alpha = 1 - confidence
+    low = 0.0 if count <= 0 else float(stats.chi2.ppf(alpha / 2, 2 * count)) / 2
+    high = float(stats.chi2.ppf(1 - alpha / 2, 2 * (count + 1))) / 2
+    return low, high
+
+
+def rate_estimate(counts: Sequence[float], exposures: Sequence[float], per: float) -> Estimate:
+    """Pooled count per ``per`` units of exposure (e.g. collisions per 1000 vehicles, or per
+    run with exposure 1 each), with its exact Poisson interval."""
+    c = np.asarray(counts, dtype=float)
+    e = np.asarray(exposures, dtype=float)
+    ok = ~(np.isnan(c) | np.isnan(e))
+    total, exposure = float(c[ok].sum()), float(e[ok].sum())
+    if exposure <= 0:
+        return Estimate(math.nan, math.nan, math.nan, int(ok.sum()), "poisson")
+    low, high = poisson_interval(round(total))
+    scale = per / exposure
+    return Estimate(total * scale, low * scale, high * scale, int(ok.sum()), "poisson")
+
+
+@dataclass(frozen=True)
+class PairedComparison:
+    """``strategy`` minus ``baseline`` on common seeds."""
+
+    mean_difference: float
+    p_value: float
+    #: Seeds present for both.
+    n: int
+
+
+def paired_test(strategy: dict[int, float], baseline: dict[int, float]) -> PairedComparison:
+    """Wilcoxon signed-rank test of per-seed differences (seed -> value for each side).
+    No difference on any seed gives p = 1; fewer than two common seeds gives p = nan."""
+    seeds = sorted(s for s in strategy.keys() & baseline.keys())
+    diff = np.array([strategy[s] - baseline[s] for s in seeds], dtype=float)
+    diff = diff[~np.isnan(diff)]
+    if len(diff) == 0:
+        return PairedComparison(math.nan, math.nan, 0)
+    mean = float(diff.mean())
+    if len(diff) < 2:
+        return PairedComparison(mean, math.nan, len(diff))
+    if np.all(diff == 0):
+        return PairedComparison(mean, 1.0, len(diff))
+    p = float(stats.wilcoxon(diff, zero_method="zsplit").pvalue)
+    return PairedComparison(mean, p, len(diff))
+
+
+def holm(p_values: Sequence[float]) -> list[float]:
+    """Holm step-down adjustment of a family of p values (nan stays nan)."""
+    p = np.asarray(p_values, dtype=float)
+    out = np.full(len(p), math.nan)
+    idx = [i for i in np.argsort(p) if not math.isnan(p[i])]
+    m, running = len(idx), 0.0
+    for rank, i in enumerate(idx):
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        out[i] = running
+    return out.tolist()

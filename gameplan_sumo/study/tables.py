@@ -1,0 +1,237 @@
+"""The figures a report shows, each with its unit and the interval that suits it, and the
+tables built from a sweep's runs (numeric, one row per cell and metric).
+
+A *cell* is one combination of block and parameters (strategy included); its rows are the
+seeds. Estimates pool or average over seeds as :mod:`gameplan_sumo.study.stats` describes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+
+from .stats import (
+    Estimate,
+    PairedComparison,
+    holm,
+    paired_test,
+    proportion_estimate,
+    rate_estimate,
+    t_estimate,
+)
+
+#: Fewer seeds than this in a cell earn a warning: its interval says little.
+MIN_SEEDS = 5
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A run-level figure of ``runs.parquet`` and how to estimate it across seeds."""
+
+    key: str
+    label: str
+    unit: str
+    #: ``proportion`` of episodes, ``rate`` (count per exposure), ``count`` per run, ``mean``.
+    kind: Literal["proportion", "rate", "count", "mean"]
+    #: proportion: the column counting successes and the one counting trials; rate: the
+    #: column counting events and the one giving exposure.
+    numerator: str | None = None
+    denominator: str | None = None
+    per: float = 1.0
+    #: Shown scaled (e.g. 100 for a share shown in %).
+    scale: float = 1.0
+
+    def estimate(self, cell: pd.DataFrame) -> Estimate:
+        if self.kind == "proportion":
+            trials = cell[self.denominator].astype(float)
+            successes = (cell[self.key].astype(float) * trials).round()
+            e = proportion_estimate(successes.to_numpy(), trials.to_numpy())
+        elif self.kind == "rate":
+            e = rate_estimate(
+                cell[self.numerator].astype(float).to_numpy(),
+                cell[self.denominator].astype(float).to_numpy(),
+                self.per,
+            )
+        elif self.kind == "count":
+            values = cell[self.key].astype(float).to_numpy()
+            e = rate_estimate(values, np.where(np.isnan(values), np.nan, 1.0), 1.0)
+        else:
+            e = t_estimate(cell[self.key].astype(float))
+        s = self.scale
+        return Estimate(e.mean * s, e.ci_low * s, e.ci_high * s, e.n, e.method)
+
+    def usable(self, runs: pd.DataFrame) -> bool:
+        needed = [self.key, self.numerator, self.denominator]
+        return all(c is None or c in runs for c in needed) and runs[self.key].notna().any()
+
+
+METRICS: tuple[Metric, ...] = (
+    Metric(
+        "episode_collision_rate",
+        "episodes with a collision",
+        "%",
+        "proportion",
+        denominator="episodes",
+        scale=100,
+    ),
+    Metric(
+        "episode_deadlock_rate",
+        "episodes with a deadlock",
+        "%",
+        "proportion",
+        denominator="episodes",
+        scale=100,
+    ),
+    Metric(
+        "episode_success_rate",
+        "successful episodes",
+        "%",
+        "proportion",
+        denominator="episodes",
+        scale=100,
+    ),
+    Metric(
+        "collisions_per_1000_veh",
+        "collisions",
+        "per 1000 vehicles",
+        "rate",
+        numerator="collisions",
+        denominator="vehicles_departed",
+        per=1000,
+    ),
+    Metric(
+        "collisions_per_100_auctions",
+        "collisions",
+        "per 100 auctions",
+        "rate",
+        numerator="collisions",
+        denominator="auctions",
+        per=100,
+    ),
+    Metric("collisions", "collisions", "per run", "count"),
+    Metric("deadlocks", "deadlocks", "per run", "count"),
+    Metric("deadlocks_unresolved", "unresolved deadlocks", "per run", "count"),
+    Metric("forced_releases", "watchdog releases", "per run", "count"),
+    Metric("defections", "defections", "per run", "count"),
+    Metric("time_welfare", "welfare v/t", "per vehicle [1/s]", "mean"),
+    Metric("welfare_efficiency", "welfare efficiency", "ratio to the best order", "mean"),
+    Metric("mean_welfare", "welfare per auction (sizes differ)", "sum v alpha", "mean"),
+    Metric("mean_time_loss_s", "mean time loss", "s", "mean"),
+    Metric("p95_time_loss_s", "p95 time loss", "s", "mean"),
+    Metric("vehicles_arrived", "vehicles arrived", "per run", "mean"),
+)
+METRIC_BY_KEY = {m.key: m for m in METRICS}
+INTERVALS = {
+    "t": "95 % t-interval of the mean across seeds",
+    "wilson": "95 % Wilson interval on the episodes pooled over seeds",
+    "poisson": "95 % exact Poisson interval on the count pooled over seeds",
+}
+
+
+def param_columns(runs: pd.DataFrame) -> list[str]:
+    return [c for c in runs.columns if c.startswith("param.")]
+
+
+def cell_keys(runs: pd.DataFrame) -> list[str]:
+    return ["block", *param_columns(runs)]
+
+
+def constant_params(runs: pd.DataFrame) -> dict[str, object]:
+    """Parameters with one value across every run (shown once, above the tables)."""
+    out = {}
+    for c in param_columns(runs):
+        values = runs[c].astype(str).unique()
+        if len(values) == 1:
+            out[c.removeprefix("param.")] = runs[c].iloc[0]
+    return out
+
+
+def summary_long(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per (cell, metric): block, parameters, metric, unit, mean, ci_low, ci_high, n,
+    interval. Numeric throughout (for pandas and spreadsheets)."""
+    keys = cell_keys(runs)
+    metrics = [m for m in METRICS if m.usable(runs)]
+    rows = []
+    for cell, g in runs.groupby(keys, dropna=False, sort=False):
+        base = dict(zip(keys, cell if isinstance(cell, tuple) else (cell,), strict=True))
+        for m in metrics:
+            if g[m.key].isna().all():
+                continue
+            e = m.estimate(g)
+            rows.append(
+                {
+                    **base,
+                    "metric": m.key,
+                    "label": m.label,
+                    "unit": m.unit,
+                    "mean": e.mean,
+                    "ci_low": e.ci_low,
+                    "ci_high": e.ci_high,
+                    "n": e.n,
+                    "interval": e.method,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def comparisons(runs: pd.DataFrame, baseline: str = "gameplan") -> pd.DataFrame:
+    """Every strategy against ``baseline`` on common seeds, per cell (block and parameters
+    other than the strategy) and metric: mean difference (strategy - baseline), Wilcoxon
+    signed-rank p value, Holm-adjusted across the strategies of that cell and metric, n."""
+    if "param.strategy" not in runs or baseline not in set(runs["param.strategy"]):
+        return pd.DataFrame()
+    keys = [k for k in cell_keys(runs) if k != "param.strategy"]
+    metrics = [m for m in METRICS if m.usable(runs)]
+    rows = []
+    for cell, g in runs.groupby(keys, dropna=False, sort=False):
+        base = dict(zip(keys, cell if isinstance(cell, tuple) else (cell,), strict=True))
+        by_strategy = {s: gs for s, gs in g.groupby("param.strategy", sort=False)}
+        if baseline not in by_strategy:
+            continue
+        for m in metrics:
+            ref = _per_seed(by_strategy[baseline], m)
+            family: list[tuple[str, PairedComparison]] = []
+            for strategy, gs in by_strategy.items():
+                if strategy == baseline:
+                    continue
+                family.append((strategy, paired_test(_per_seed(gs, m), ref)))
+            if not family:
+                continue
+            adjusted = holm([c.p_value for _, c in family])
+            for (strategy, c), p_adj in zip(family, adjusted, strict=True):
+                if c.n == 0:
+                    continue
+                rows.append(
+                    {
+                        **base,
+                        "metric": m.key,
+                        "unit": m.unit,
+                        "strategy": strategy,
+                        "baseline": baseline,
+                        "mean_difference": c.mean_difference,
+                        "p_value": c.p_value,
+                        "p_adjusted": p_adj,
+                        "n": c.n,
+                        "test": "Wilcoxon signed-rank, Holm-adjusted",
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def _per_seed(cell: pd.DataFrame, m: Metric) -> dict[int, float]:
+    values = cell[m.key].astype(float) * m.scale
+    return {int(s): float(v) for s, v in zip(cell["seed"], values, strict=True) if not np.isnan(v)}
+
+
+def thin_cells(runs: pd.DataFrame) -> list[str]:
+    """Cells with fewer than MIN_SEEDS seeds, described for a warning."""
+    out = []
+    for cell, g in runs.groupby(cell_keys(runs), dropna=False, sort=False):
+        if g["seed"].nunique() < MIN_SEEDS:
+            values = cell if isinstance(cell, tuple) else (cell,)
+            described = ", ".join(str(v) for v in values if not pd.isna(v) and v != "")
+            out.append(f"{described or 'all runs'} ({g['seed'].nunique()} seeds)")
+    return out
