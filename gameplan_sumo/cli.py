@@ -100,6 +100,12 @@ def main() -> None:
 )
 @click.option("--gui", is_flag=True, help="Run in sumo-gui (TraCI backend).")
 @click.option("--quiet", is_flag=True, help="No progress bar, only the summary path.")
+@click.option(
+    "--decision-service",
+    "decision_service",
+    metavar="URL",
+    help="Ask this decision service (gameplan-sumo serve) instead of deciding in process.",
+)
 def run(
     scenario: str,
     strategy: str | None,
@@ -110,6 +116,7 @@ def run(
     attach_port: int | None,
     gui: bool,
     quiet: bool,
+    decision_service: str | None,
 ) -> None:
     """Simulate SCENARIO (a YAML file or a bundled name) and write its results."""
     scn = _load(scenario, overrides, strategy=strategy, seed=seed)
@@ -133,6 +140,11 @@ def run(
     def progress(t: float, end: float) -> None:
         bar.update(round(min(t, end)) - bar.n)
 
+    remote = {}
+    if decision_service:
+        from .service.client import ServiceControllerFactory
+
+        remote["make_controller"] = ServiceControllerFactory(decision_service, scn.seed)
     try:
         summary = run_prepared(
             prep,
@@ -142,6 +154,7 @@ def run(
             gui=gui,
             progress=progress,
             on_ready=ready,
+            **remote,
         )
     except SumoStartError as exc:
         bar.close()
@@ -329,6 +342,31 @@ def networks_build(name: str | None, out_dir: Path) -> None:
             click.echo(str(build_network(n, out_dir)))
         except ScenarioError as exc:
             _fail(str(exc))
+
+
+@main.command()
+@click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind.")
+@click.option("--port", type=click.IntRange(0, 65535), default=8080, show_default=True)
+@click.option(
+    "--config",
+    "config_file",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="YAML/JSON limits (README: Decision service).",
+)
+@click.option(
+    "--token-file",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Require this bearer token (needed to bind beyond loopback).",
+)
+def serve(host: str, port: int, config_file: Path | None, token_file: Path | None) -> None:
+    """Run the decision service (HTTP/JSON, OpenAPI at /openapi.json) until interrupted."""
+    from .service.server import serve as serve_forever
+    from .sumo.netread import load_network_model
+
+    try:
+        serve_forever(host, port, config_file, token_file, reader=load_network_model)
+    except ScenarioError as exc:
+        _fail(str(exc))
 
 
 @main.command("show")

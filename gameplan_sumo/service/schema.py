@@ -1,0 +1,283 @@
+"""Request and answer bodies of the decision service (pydantic v2, strict: unknown fields,
+non-finite numbers and out-of-range values are rejected with the field's name).
+
+Units: positions [m] in the network's coordinates, speeds [m/s], headings [deg, SUMO's
+angle: 0 = north, clockwise], times [s] on the client's clock.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, create_model
+
+from ..behavior import BehaviorConfig
+from ..control import ControlConfig
+from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
+
+STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+#: An id as SUMO writes them: 1-128 printable characters.
+Id = Annotated[str, StringConstraints(min_length=1, max_length=128, pattern=r"^[^\x00-\x1f]+$")]
+#: A SUMO lane id ``<edge>_<index>`` (holds are placed on the edge's lane of that index).
+LaneId = Annotated[
+    str, StringConstraints(min_length=3, max_length=128, pattern=r"^[^\x00-\x1f]+_[0-9]{1,4}$")
+]
+OptionalId = Annotated[str, StringConstraints(max_length=128, pattern=r"^[^\x00-\x1f]*$")]
+Indicator = Literal["overtaking", "overspeeding", "closeness_trend", "lane_change", "weaving"]
+#: Ranges of the settings (the scenario checks' ranges, with upper bounds); a setting not
+#: listed here is a number in [-1e9, 1e9] or a string checked when the controller is built.
+RANGES: dict[str, dict[str, float]] = {
+    "zone_length_m": {"gt": 0, "le": 1000},
+    "stop_before_end_m": {"ge": 0, "le": 100},
+    "watchdog_s": {"gt": 0, "le": 3600},
+    "yield_speed_factor": {"gt": 0, "le": 1},
+    "min_yield_speed_m_s": {"ge": 0, "le": 100},
+    "merge_gap_s": {"ge": 0, "le": 60},
+    "wallet_min": {"ge": 0, "le": 1e9},
+    "wallet_max": {"ge": 0, "le": 1e9},
+    "bid_share": {"gt": 0, "le": 1},
+    "subsidy_per_s": {"ge": 0, "le": 1e6},
+    "window_s": {"gt": 0, "le": 60},
+    "radius_m": {"gt": 0, "le": 1000},
+    "smoothing_s": {"ge": 0, "le": 60},
+    "closeness_noise_per_s": {"ge": 0, "le": 100},
+    "overspeed_threshold": {"ge": 0, "le": 100},
+    "weights": {"ge": 0, "le": 1e6},
+    "scales": {"gt": 0, "le": 1e6},
+}
+
+
+def _settings_model(config_class: type, doc: str) -> type[BaseModel]:
+    """A strict model with the fields, defaults and units of a settings dataclass."""
+    defaults = config_class()
+    fields: dict = {}
+    for f in dataclasses.fields(config_class):
+        default = getattr(defaults, f.name)
+        limits = RANGES.get(f.name, {"ge": -1e9, "le": 1e9})
+        if isinstance(default, bool):
+            kind: object = bool
+        elif isinstance(default, int | float):
+            kind = Annotated[type(default), Field(**limits)]
+        elif isinstance(default, str):
+            kind = Id
+        elif isinstance(default, dict):
+            kind = dict[Indicator, Annotated[float, Field(**limits)]]
+        else:  # pragma: no cover - a new kind of setting needs a rule here
+            raise TypeError(f"{config_class.__name__}.{f.name}: unsupported setting type")
+        fields[f.name] = (kind, default)
+    return create_model(
+        config_class.__name__.replace("Config", "Settings"),
+        __config__=STRICT,
+        __doc__=doc,
+        **fields,
+    )
+
+
+ControlSettings = _settings_model(
+    ControlConfig, "The scenario's ``control:`` section (same names, units and defaults)."
+)
+BehaviorSettings = _settings_model(
+    BehaviorConfig, "The scenario's ``behavior:`` section (same names, units and defaults)."
+)
+
+
+class LaneSpec(BaseModel):
+    model_config = STRICT
+    id: LaneId
+    length_m: float = Field(gt=0, le=100_000)
+    #: Traffic that yields by slowing, never stopped (a roundabout's ring, a main road).
+    flowing: bool = False
+
+
+class LinkSpec(BaseModel):
+    """One movement (SUMO link) from an incoming lane onto an outgoing edge."""
+
+    model_config = STRICT
+    index: int = Field(ge=0, le=100_000)
+    from_lane: LaneId
+    to_edge: Id
+    to_lane: OptionalId = ""
+    #: First internal lane (``:<junction>_<link>_<lane>``); '' if the model has none.
+    via_lane: OptionalId = ""
+    direction: Annotated[str, StringConstraints(max_length=4)] = "s"
+    state: Annotated[str, StringConstraints(max_length=4)] = "m"
+
+
+class JunctionSpec(BaseModel):
+    """A junction as the controller models it: approaches, movements, conflicting pairs."""
+
+    model_config = STRICT
+    id: Id
+    node_type: Annotated[str, StringConstraints(max_length=64)] = "unknown"
+    incoming_lanes: list[LaneSpec] = Field(min_length=1, max_length=256)
+    outgoing_edges: list[Id] = Field(default=[], max_length=256)
+    links: list[LinkSpec] = Field(default=[], max_length=4096)
+    #: Link index pairs that cross or merge (either order; stored both ways).
+    conflicts: list[Annotated[list[int], Field(min_length=2, max_length=2)]] = Field(
+        default=[], max_length=100_000
+    )
+
+
+class Registration(BaseModel):
+    """Junctions to control together as one *area*: one controller, one clock, one random
+    stream, one behaviour profile over all the area's vehicles. Give either ``net_file`` and
+    ``junction_ids`` or an explicit ``junctions`` model (with ``lane_speed_m_s``)."""
+
+    model_config = STRICT
+    #: Area id (default: the first junction id); observations name it.
+    area: Id | None = None
+    #: Replace an existing area of that id (its state is dropped).
+    replace: bool = False
+    strategy: Id = "gameplan"
+    #: The scenario seed: the controller draws from its ``control`` stream.
+    seed: int = Field(1, ge=0, le=2**63 - 1)
+    #: Interval between observations [s] (the profiles' time step).
+    step_length_s: float = Field(0.5, ge=0.05, le=10)
+    concurrent: bool = True
+    control: ControlSettings = ControlSettings()  # type: ignore[valid-type]
+    behavior: BehaviorSettings = BehaviorSettings()  # type: ignore[valid-type]
+    net_file: Annotated[str, StringConstraints(min_length=1, max_length=4096)] | None = None
+    junction_ids: list[Id] | None = Field(None, min_length=1, max_length=MAX_JUNCTIONS_CAP)
+    #: Speed limit on every lane instead of the map's [m/s] (``net_file`` only).
+    speed_limit_m_s: float | None = Field(None, gt=0, le=200)
+    junctions: list[JunctionSpec] | None = Field(None, min_length=1, max_length=MAX_JUNCTIONS_CAP)
+    #: Speed limit per lane [m/s]: map data for the profiles (explicit model).
+    lane_speed_m_s: dict[Id, Annotated[float, Field(gt=0, le=200)]] = Field(
+        default={}, max_length=200_000
+    )
+
+
+class VehicleObservation(BaseModel):
+    model_config = STRICT
+    id: Id
+    x_m: float = Field(ge=-1e7, le=1e7)
+    y_m: float = Field(ge=-1e7, le=1e7)
+    speed_m_s: float = Field(ge=0, le=150)
+    heading_deg: float = Field(ge=-360, le=360)
+    #: The lane it is on: an incoming lane of a junction model, an internal lane
+    #: ``:<junction>_…`` while crossing, or any other lane id.
+    lane: Id
+    #: Distance from the lane's start [m].
+    lane_pos_m: float = Field(ge=0, le=100_000)
+    #: Intended movement: the next edge of its route ('' at its last edge or unknown).
+    next_edge: OptionalId = ""
+
+
+class ObservationBatch(BaseModel):
+    """Vehicle states of one area at one instant. ``complete``: these are all its vehicles
+    (any other is gone); otherwise unreported vehicles keep their last state until they
+    expire (``vehicle_expiry_s``) or are listed in ``left``."""
+
+    model_config = STRICT
+    area: Id
+    time_s: float = Field(ge=0, le=1e9)
+    complete: bool = False
+    left: list[Id] = Field(default=[], max_length=MAX_BATCH_CAP)
+    vehicles: list[VehicleObservation] = Field(max_length=MAX_BATCH_CAP)
+
+
+class DefectionReport(BaseModel):
+    """A held vehicle went out of turn (seen by the client's sensors)."""
+
+    model_config = STRICT
+    area: Id
+    junction: Id
+    vehicle: Id
+    #: Its movement (link index), if known.
+    link: int | None = Field(None, ge=0, le=100_000)
+    time_s: float = Field(ge=0, le=1e9)
+
+
+class CommandOut(BaseModel):
+    """A vehicle command: ``hold`` (stop on ``edge``/``lane_index`` at ``pos_m``),
+    ``release``, ``set_speed`` (negative: back to the vehicle's own), ``set_speed_mode``."""
+
+    kind: Literal["hold", "release", "set_speed", "set_speed_mode"]
+    vehicle: str
+    edge: str | None = None
+    lane_index: int | None = None
+    pos_m: float | None = None
+    speed_m_s: float | None = None
+    mode: int | None = None
+
+
+class AuctionOut(BaseModel):
+    auction_id: int
+    junction: str
+    time_s: float
+    strategy: str
+    concurrent: bool
+    order: list[str]
+    bids: list[float]
+    slot_quality: list[float]
+    payments: list[float]
+    released_before: list[str]
+
+
+class ReleaseOut(BaseModel):
+    auction_id: int
+    junction: str
+    vehicle: str
+    time_s: float
+    forced: bool
+
+
+class EntryOut(BaseModel):
+    junction: str
+    vehicle: str
+    how: Literal["released", "forced", "defected", "unheld"]
+    go_s: float
+    active_s: float
+
+
+class JunctionDecision(BaseModel):
+    auction_id: int
+    #: Vehicles still waiting, first to go first.
+    turn_order: list[str]
+    held_agents: list[str]
+
+
+class VehicleDecision(BaseModel):
+    junction: str
+    decision: Literal["hold", "go"]
+
+
+class ObservationAnswer(BaseModel):
+    area: str
+    time_s: float
+    #: ``applied``, or ``repeated``: the same batch as the last one, answered as before.
+    status: Literal["applied", "repeated"]
+    junctions: dict[str, JunctionDecision]
+    vehicles: dict[str, VehicleDecision]
+    commands: list[CommandOut]
+    auctions: list[AuctionOut]
+    releases: list[ReleaseOut]
+    entries: list[EntryOut]
+    #: Vehicles forgotten at this step (not reported for ``vehicle_expiry_s``).
+    expired: list[str]
+    tracked_vehicles: int
+    decide_ms: float
+
+
+class DefectionAnswer(BaseModel):
+    junction: str
+    state: JunctionDecision
+    entries: list[EntryOut]
+
+
+class RegistrationAnswer(BaseModel):
+    area: str
+    strategy: str
+    seed: int
+    junctions: list[str]
+    incoming_lanes: int
+
+
+class ErrorAnswer(BaseModel):
+    #: The field (dotted path) or resource at fault, e.g. ``vehicles.3.speed_m_s``.
+    field: str
+    error: str
+    #: Every problem found, when there were several.
+    errors: list[str] = []

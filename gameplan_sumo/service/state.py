@@ -1,0 +1,257 @@
+"""The service's state: areas (junctions controlled together) and what each has seen.
+
+An :class:`Area` keeps, in memory and bounded, the last state of every vehicle reported
+(forgotten after ``vehicle_expiry_s`` of silence, when listed as ``left``, or when a
+``complete`` batch leaves it out), the controller built for it, the last answer (a repeated
+batch gets it again) and its recent auctions. Every check runs before anything changes;
+a restart loses the state, which the next observations rebuild (profiles start afresh).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+
+import numpy as np
+
+from ..behavior import ProfileScores
+from ..control.bidding import ProfileBids
+from ..control.events import TurnOrderControl
+from ..model.commands import HoldAtStopLine, Release
+from ..model.network import JunctionModel, internal_lane_junction
+from ..model.snapshot import Snapshot
+from .errors import ServiceError
+from .schema import DefectionReport, ObservationBatch
+from .settings import ServiceSettings
+from .wire import command_to_json, event_to_json
+
+#: A vehicle's last observation: (x, y, speed, heading, lane, lane_pos, next_edge).
+Row = tuple[float, float, float, float, str, float, str]
+
+
+class RecordingProfile:
+    """Wraps a behaviour profile to keep its latest scores (for ``GET /v1/junctions``)."""
+
+    def __init__(self, inner) -> None:
+        self.inner, self.name = inner, inner.name
+        self.last: ProfileScores | None = None
+
+    def update(self, snapshot: Snapshot) -> ProfileScores:
+        self.last = self.inner.update(snapshot)
+        return self.last
+
+
+def _finite(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+class Area:
+    """One controller over some junctions, fed from observation batches."""
+
+    def __init__(
+        self,
+        area_id: str,
+        strategy: str,
+        controller: TurnOrderControl,
+        junctions: dict[str, JunctionModel],
+        settings: ServiceSettings,
+    ) -> None:
+        self.id, self.strategy, self.controller = area_id, strategy, controller
+        self.junctions = junctions
+        self.settings = settings
+        self.profile: RecordingProfile | None = None
+        bidder = getattr(controller, "bidder", None)
+        if isinstance(bidder, ProfileBids):
+            self.profile = bidder.profile = RecordingProfile(bidder.profile)
+        #: vehicle -> (time last reported [s], its last observation)
+        self.vehicles: dict[str, tuple[float, Row]] = {}
+        self.last_time_s: float | None = None
+        self._last: tuple[str, dict] | None = None  # (digest of the batch, answer)
+        #: vehicle -> junction, for vehicles under a hold not yet released
+        self.holding: dict[str, str] = {}
+        self.recent = {j: deque(maxlen=settings.recent_auctions) for j in junctions}
+        self.lane_junction = {lane: j.id for j in junctions.values() for lane in j.incoming_lanes}
+        self.failed: str | None = None
+
+    # -- observations ------------------------------------------------------------------
+
+    def _check_time(self, time_s: float, digest: str | None) -> dict | None:
+        """The earlier answer for a repeated batch; raise for one out of time order."""
+        if self.failed:
+            raise ServiceError(409, "area", f"{self.id!r} failed ({self.failed}); register anew")
+        last = self.last_time_s
+        if last is None or time_s > last:
+            return None
+        if time_s == last and digest is not None and self._last and self._last[0] == digest:
+            return {**self._last[1], "status": "repeated"}
+        what = "a different batch at the same time as" if time_s == last else "earlier than"
+        raise ServiceError(
+            409, "time_s", f"{time_s} is {what} the last observation ({last}) of area {self.id!r}"
+        )
+
+    def _next_table(self, batch: ObservationBatch) -> tuple[dict, list[str]]:
+        """The vehicle table after ``batch`` (batch order first) and the expired ids."""
+        t, table, seen = batch.time_s, {}, set()
+        for k, v in enumerate(batch.vehicles):
+            if v.id in seen:
+                raise ServiceError(422, f"vehicles.{k}.id", f"{v.id!r} appears twice")
+            seen.add(v.id)
+            row = (v.x_m, v.y_m, v.speed_m_s, v.heading_deg, v.lane, v.lane_pos_m, v.next_edge)
+            table[v.id] = (t, row)
+        expired: list[str] = []
+        if not batch.complete:
+            left = set(batch.left)
+            horizon = t - self.settings.vehicle_expiry_s
+            for vid, entry in self.vehicles.items():
+                if vid in table or vid in left:
+                    continue
+                if entry[0] < horizon:
+                    expired.append(vid)
+                else:
+                    table[vid] = entry
+        limit = self.settings.max_tracked_per_area
+        if len(table) > limit:
+            raise ServiceError(
+                422,
+                "vehicles",
+                f"area {self.id!r} would track {len(table)} vehicles (limit {limit})",
+            )
+        return table, expired
+
+    @staticmethod
+    def _snapshot(time_s: float, table: dict[str, tuple[float, Row]]) -> Snapshot:
+        ids = tuple(table)
+        rows = [entry[1] for entry in table.values()]
+        if not rows:
+            return Snapshot.empty(time_s)
+        x, y, speed, heading, lane, pos, nxt = zip(*rows, strict=True)
+        arr = np.array
+        return Snapshot(time_s, ids, arr(x), arr(y), arr(speed), arr(heading), lane, arr(pos), nxt)
+
+    def observe(self, batch: ObservationBatch, digest: str) -> dict:
+        """Feed one batch to the controller; the answer (see ``ObservationAnswer``)."""
+        repeated = self._check_time(batch.time_s, digest)
+        if repeated is not None:
+            return repeated
+        table, expired = self._next_table(batch)
+        snap = self._snapshot(batch.time_s, table)
+        started = time.perf_counter()
+        try:
+            commands = self.controller.decide(snap)
+        except Exception as exc:  # the controller's state is now unknown: refuse to go on
+            self.failed = f"{type(exc).__name__} at t={batch.time_s}"
+            raise
+        decide_ms = (time.perf_counter() - started) * 1e3
+        self.vehicles, self.last_time_s = table, batch.time_s
+        for cmd in commands:
+            if isinstance(cmd, HoldAtStopLine):
+                lane = f"{cmd.edge}_{cmd.lane_index}"
+                self.holding[cmd.vehicle] = self.lane_junction.get(lane, "")
+            elif isinstance(cmd, Release):
+                self.holding.pop(cmd.vehicle, None)
+        for vid in [v for v in self.holding if v not in table]:
+            del self.holding[vid]
+        events = self._take_events()
+        answer = {
+            "area": self.id,
+            "time_s": batch.time_s,
+            "status": "applied",
+            "junctions": {j: self.junction_decision(j) for j in self.junctions},
+            "vehicles": self._vehicle_decisions(snap),
+            "commands": [command_to_json(c) for c in commands],
+            **events,
+            "expired": expired,
+            "tracked_vehicles": len(table),
+            "decide_ms": round(decide_ms, 4),
+        }
+        self._last = (digest, answer)
+        return answer
+
+    def _take_events(self) -> dict[str, list[dict]]:
+        """The controller's new events, as JSON; its lists are emptied (bounded memory)."""
+        ev = self.controller.events
+        out = {
+            "auctions": [event_to_json(a) for a in ev.auctions],
+            "releases": [event_to_json(r) for r in ev.releases],
+            "entries": [event_to_json(e) for e in ev.entries],
+        }
+        for auction in out["auctions"]:
+            self.recent[auction["junction"]].append(auction)
+        ev.auctions.clear()
+        ev.releases.clear()
+        ev.entries.clear()
+        return out
+
+    def junction_of_lane(self, lane: str) -> str | None:
+        jid = self.lane_junction.get(lane)
+        if jid is None and lane.startswith(":"):
+            inner = internal_lane_junction(lane)
+            jid = inner if inner in self.junctions else None
+        return jid
+
+    def _vehicle_decisions(self, snap: Snapshot) -> dict[str, dict]:
+        out = {}
+        for vid, lane in zip(snap.ids, snap.lane, strict=True):
+            jid = self.junction_of_lane(lane)
+            if jid is not None:
+                out[vid] = {"junction": jid, "decision": "hold" if vid in self.holding else "go"}
+        return out
+
+    def junction_decision(self, jid: str) -> dict:
+        c = self.controller
+        return {
+            "auction_id": c.auction_of(jid),
+            "turn_order": list(c.turn_order(jid)),
+            "held_agents": list(c.held_agents(jid)),
+        }
+
+    # -- defections and queries --------------------------------------------------------
+
+    def defect(self, report: DefectionReport) -> dict:
+        if self.failed:
+            raise ServiceError(409, "area", f"{self.id!r} failed ({self.failed}); register anew")
+        if report.junction not in self.junctions:
+            raise ServiceError(404, "junction", f"{report.junction!r} is not in area {self.id!r}")
+        if report.vehicle not in self.vehicles:
+            raise ServiceError(404, "vehicle", f"{report.vehicle!r} is not tracked")
+        if self.last_time_s is None or report.time_s < self.last_time_s:
+            raise ServiceError(409, "time_s", f"before the last observation ({self.last_time_s})")
+        self.controller.note_defection(report.vehicle, report.junction, report.link, report.time_s)
+        self.holding.pop(report.vehicle, None)
+        entries = self._take_events()["entries"]
+        return {
+            "junction": report.junction,
+            "state": self.junction_decision(report.junction),
+            "entries": entries,
+        }
+
+    def profile_of(self, vehicle: str) -> dict | None:
+        """The vehicle's latest behaviour score (None: no profile, or not scored)."""
+        last = self.profile.last if self.profile else None
+        if last is None or vehicle not in last.ids:
+            return None
+        i = last.ids.index(vehicle)
+        return {
+            "vehicle": vehicle,
+            "time_s": last.time_s,
+            "zeta": _finite(float(last.zeta[i])),
+            "observed_s": _finite(float(last.observed_s[i])),
+            "indicators": {k: _finite(float(v[i])) for k, v in last.indicators.items()},
+        }
+
+    def junction_state(self, jid: str) -> dict:
+        model = self.junctions[jid]
+        here = [v for v, (_, row) in self.vehicles.items() if self.junction_of_lane(row[4]) == jid]
+        return {
+            "id": jid,
+            "area": self.id,
+            "strategy": self.strategy,
+            "node_type": model.node_type,
+            "incoming_lanes": list(model.incoming_lanes),
+            "last_time_s": self.last_time_s,
+            **self.junction_decision(jid),
+            "vehicles": here,
+            "holding": sorted(v for v in here if self.holding.get(v) == jid),
+            "recent_auctions": list(self.recent[jid]),
+        }

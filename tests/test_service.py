@@ -1,0 +1,189 @@
+"""The decision service against a real server process on 127.0.0.1: the API round trip,
+repeated and out-of-order observations, expiry, defections, auth and the bind rule."""
+
+from __future__ import annotations
+
+import http.client
+import json
+import subprocess
+import sys
+from urllib.parse import urlsplit
+
+import pytest
+
+from gameplan_sumo.service.process import service_process
+
+#: A two-approach crossing, explicit: N2X_0 -> X2S (link 0) crosses W2X_0 -> X2E (link 1).
+CROSSING = {
+    "id": "X",
+    "node_type": "priority",
+    "incoming_lanes": [{"id": "N2X_0", "length_m": 100.0}, {"id": "W2X_0", "length_m": 100.0}],
+    "outgoing_edges": ["X2S", "X2E"],
+    "links": [
+        {"index": 0, "from_lane": "N2X_0", "to_edge": "X2S", "via_lane": ":X_0_0"},
+        {"index": 1, "from_lane": "W2X_0", "to_edge": "X2E", "via_lane": ":X_1_0"},
+    ],
+    "conflicts": [[0, 1]],
+}
+SPEEDS = {"N2X_0": 13.9, "W2X_0": 13.9}
+
+
+def registration(area="x", junction=CROSSING, **extra):
+    return {
+        "area": area,
+        "strategy": "fifo",
+        "junctions": [junction],
+        "lane_speed_m_s": SPEEDS,
+        **extra,
+    }
+
+
+def vehicle(vid, lane, pos, speed=8.0, nxt=None):
+    return {
+        "id": vid,
+        "x_m": pos,
+        "y_m": 0.0 if lane.startswith("W") else 50.0,
+        "speed_m_s": speed,
+        "heading_deg": 90.0,
+        "lane": lane,
+        "lane_pos_m": pos,
+        "next_edge": nxt or ("X2S" if lane.startswith("N") else "X2E"),
+    }
+
+
+def send(url, method, path, body=None, raw=None, token=None):
+    """(status, JSON answer); ``raw`` bytes are sent as they are."""
+    parts = urlsplit(url)
+    conn = http.client.HTTPConnection(parts.hostname, parts.port, timeout=10)
+    headers = {"Content-Type": "application/json"}
+    if token:
+        headers["Authorization"] = f"Bearer {token}"
+    data = raw if raw is not None else (json.dumps(body).encode() if body is not None else None)
+    conn.request(method, path, body=data, headers=headers)
+    response = conn.getresponse()
+    text = response.read()
+    conn.close()
+    try:
+        return response.status, json.loads(text)
+    except ValueError:
+        return response.status, text.decode()
+
+
+@pytest.fixture(scope="module")
+def url(tmp_path_factory):
+    config = tmp_path_factory.mktemp("svc") / "service.yaml"
+    config.write_text(
+        "max_body_bytes: 65536\nmax_vehicles_per_batch: 50\nmax_junctions: 3\n"
+        "vehicle_expiry_s: 1.0\nrecent_auctions: 5\n"
+    )
+    with service_process("--config", str(config)) as u:
+        yield u
+
+
+def observe(url, t, vehicles, area="x", **extra):
+    return send(
+        url, "POST", "/v1/observations", {"area": area, "time_s": t, "vehicles": vehicles, **extra}
+    )
+
+
+def test_round_trip_holds_orders_and_releases(url):
+    status, reg = send(url, "POST", "/v1/junctions", registration(replace=True))
+    assert status == 201 and reg["junctions"] == ["X"] and reg["incoming_lanes"] == 2
+    status, answer = observe(url, 0.0, [vehicle("a", "N2X_0", 70.0), vehicle("b", "W2X_0", 60.0)])
+    assert status == 200 and answer["status"] == "applied"
+    kinds = [(c["kind"], c["vehicle"]) for c in answer["commands"]]
+    assert ("hold", "a") in kinds and ("hold", "b") in kinds
+    (auction,) = answer["auctions"]
+    first, second = auction["order"]
+    assert ("release", first) in kinds and ("release", second) not in kinds
+    assert answer["junctions"]["X"] == {
+        "auction_id": auction["auction_id"],
+        "turn_order": [second],
+        "held_agents": [second],
+    }
+    assert answer["vehicles"][first]["decision"] == "go"
+    assert answer["vehicles"][second] == {"junction": "X", "decision": "hold"}
+    hold = next(c for c in answer["commands"] if c["kind"] == "hold")
+    assert hold["pos_m"] == pytest.approx(99.0)  # 1 m before the stop line
+    status, state = send(url, "GET", "/v1/junctions/X")
+    assert status == 200 and state["holding"] == [second] and len(state["recent_auctions"]) == 1
+    status, health = send(url, "GET", "/healthz")
+    assert health["tracked_vehicles"] == 2
+    status, metrics = send(url, "GET", "/metrics")
+    assert 'gameplan_auctions_total{junction="X"} 1.0' in metrics
+    assert 'gameplan_requests_total{route="/v1/observations",status="200"}' in metrics
+
+
+def test_repeated_batch_gets_the_same_answer_and_a_changed_one_is_refused(url):
+    send(url, "POST", "/v1/junctions", registration(replace=True))
+    batch = [vehicle("a", "N2X_0", 70.0), vehicle("b", "W2X_0", 60.0)]
+    _, first = observe(url, 1.0, batch)
+    status, again = observe(url, 1.0, batch)
+    assert status == 200 and again["status"] == "repeated"
+    assert {**again, "status": "applied"} == first
+    status, error = observe(url, 1.0, batch[:1])
+    assert status == 409 and error["field"] == "time_s"
+
+
+def test_silent_vehicles_expire_and_complete_batches_replace(url):
+    send(url, "POST", "/v1/junctions", registration(replace=True))
+    observe(url, 0.0, [vehicle("a", "N2X_0", 10.0), vehicle("b", "W2X_0", 10.0)])
+    _, answer = observe(url, 0.5, [vehicle("a", "N2X_0", 14.0)])
+    assert answer["tracked_vehicles"] == 2 and answer["expired"] == []
+    _, answer = observe(url, 1.5, [vehicle("a", "N2X_0", 18.0)])
+    assert answer["expired"] == ["b"] and answer["tracked_vehicles"] == 1
+    _, answer = observe(url, 2.0, [vehicle("c", "W2X_0", 5.0)], left=["a"])
+    assert answer["tracked_vehicles"] == 1
+    _, answer = observe(url, 2.5, [vehicle("d", "W2X_0", 9.0)], complete=True)
+    assert answer["tracked_vehicles"] == 1 and list(answer["vehicles"]) == ["d"]
+
+
+def test_defection_unblocks_the_order_and_is_logged(url):
+    send(url, "POST", "/v1/junctions", registration(replace=True))
+    _, answer = observe(url, 0.0, [vehicle("a", "N2X_0", 70.0), vehicle("b", "W2X_0", 60.0)])
+    (waiting,) = answer["junctions"]["X"]["turn_order"]
+    report = {"area": "x", "junction": "X", "vehicle": waiting, "link": 1, "time_s": 0.0}
+    status, answer = send(url, "POST", "/v1/defections", report)
+    assert status == 200 and answer["state"]["held_agents"] == []
+    assert [e["how"] for e in answer["entries"]] == ["defected"]
+
+
+def test_profile_of_a_vehicle_under_gameplan(url):
+    send(url, "POST", "/v1/junctions", registration(replace=True, strategy="gameplan"))
+    for k in range(4):
+        observe(url, 0.5 * k, [vehicle("a", "N2X_0", 10.0 + 4 * k), vehicle("b", "W2X_0", 5.0)])
+    status, state = send(url, "GET", "/v1/junctions/X?vehicle=a")
+    assert status == 200 and state["profile"]["vehicle"] == "a"
+    assert state["profile"]["observed_s"] == pytest.approx(2.0)
+    status, error = send(url, "GET", "/v1/junctions/X?vehicle=nobody")
+    assert status == 404 and error["field"] == "vehicle"
+
+
+def test_areas_can_be_dropped_and_junction_ids_are_unique(url):
+    send(url, "POST", "/v1/junctions", registration(replace=True))
+    status, error = send(url, "POST", "/v1/junctions", registration(area="other"))
+    assert status == 409 and error["field"] == "junctions.0"
+    status, _ = send(url, "DELETE", "/v1/areas/x")
+    assert status == 200
+    status, error = send(url, "GET", "/v1/junctions/X")
+    assert status == 404 and error["field"] == "junction_id"
+    status, _ = send(url, "POST", "/v1/junctions", registration(area="other"))
+    assert status == 201
+    send(url, "DELETE", "/v1/areas/other")
+
+
+def test_token_is_required_when_configured(tmp_path):
+    token = "s3cret-token-0123456789"
+    (tmp_path / "token").write_text(token + "\n")
+    with service_process("--token-file", str(tmp_path / "token")) as u:
+        status, error = send(u, "POST", "/v1/junctions", registration())
+        assert status == 401 and error["field"] == "authorization"
+        assert send(u, "GET", "/healthz")[0] == 200
+        assert send(u, "POST", "/v1/junctions", registration(), token=token)[0] == 201
+        assert send(u, "GET", "/metrics", token="wrong" * 4)[0] == 401
+
+
+def test_binding_beyond_loopback_needs_a_token():
+    cmd = [sys.executable, "-m", "gameplan_sumo.cli", "serve", "--host", "0.0.0.0", "--port", "9"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "token-file" in proc.stderr
