@@ -17,6 +17,7 @@ import dataclasses
 import http.client
 import json
 import os
+import weakref
 from urllib.parse import urlsplit
 
 from ..control import StrategyContext
@@ -104,6 +105,8 @@ class RemoteTurnController:
 
     def __init__(self, client: ServiceClient, area: str, network: NetworkModel) -> None:
         self.client, self.area, self.network = client, area, network
+        # the run loop has no end-of-run hook: close the connection with the controller
+        weakref.finalize(self, client.close)
         self.events = ControllerEvents()
         self.controlled_lanes = frozenset(
             lane for j in network.junctions.values() for lane in j.incoming_lanes

@@ -1,0 +1,92 @@
+"""The service's pure parts, in process: the JSON shapes round-trip the package's own
+objects exactly, the client refuses a run whose random stream it cannot reproduce, the
+settings file is checked, and the service imports nothing of the run, the study, the
+simulated drivers or SUMO."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from gameplan_sumo.control.events import AuctionHeld, JunctionEntry, VehicleReleased
+from gameplan_sumo.model.commands import HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
+from gameplan_sumo.model.errors import ScenarioError
+from gameplan_sumo.model.seeds import SeedPlan
+from gameplan_sumo.service import wire
+from gameplan_sumo.service.client import ServiceControllerFactory
+from gameplan_sumo.service.server import is_loopback
+from gameplan_sumo.service.settings import load_settings
+
+from .conftest import make_snapshot
+
+
+def test_commands_round_trip():
+    commands = [
+        HoldAtStopLine("v", "W2C", 1, 0.1 + 0.2),
+        Release("v"),
+        SetSpeed("v", -1.0),
+        SetSpeedMode("v", SpeedMode.released()),
+    ]
+    assert [wire.command_from_json(wire.command_to_json(c)) for c in commands] == commands
+
+
+def test_events_round_trip():
+    auction = AuctionHeld(
+        3, "C", 1.5, "gameplan", True, ("a", "b"), (0.3, 0.1), (1.0, 0.5), (0.1, 0.0), ()
+    )
+    assert wire.auction_from_json(wire.event_to_json(auction)) == auction
+    release = VehicleReleased(3, "C", "a", 2.0, False)
+    assert wire.release_from_json(wire.event_to_json(release)) == release
+    entry = JunctionEntry("C", "a", "released", 2.0, 1.0)
+    assert wire.entry_from_json(wire.event_to_json(entry)) == entry
+
+
+def test_snapshot_floats_survive_json_exactly():
+    import json
+
+    snap = make_snapshot(0.5, [("a", "W2C_0", 1 / 3, np.pi), ("b", "N2C_1", 2**-40, 0.0)])
+    records = json.loads(json.dumps(wire.snapshot_to_vehicles(snap)))
+    assert [r["lane_pos_m"] for r in records] == snap.lane_pos_m.tolist()
+    assert [r["speed_m_s"] for r in records] == snap.speed_m_s.tolist()
+
+
+def test_client_refuses_a_stream_it_cannot_reproduce():
+    class Context:
+        rng = SeedPlan(7).rng("control")
+
+    with pytest.raises(ValueError, match="control stream"):
+        ServiceControllerFactory("http://127.0.0.1:1", seed=8)("gameplan", Context())
+    assert ServiceControllerFactory("http://127.0.0.1:1", seed=7)("sumo", Context()) is None
+
+
+def test_settings_file_is_checked(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("max_vehicles_per_batch: 10\nnet_dirs: [/tmp]\n")
+    assert load_settings(path).max_vehicles_per_batch == 10
+    path.write_text("max_vehicles_per_batch: 0\n")
+    with pytest.raises(ScenarioError, match="max_vehicles_per_batch"):
+        load_settings(path)
+    path.write_text("colour: red\n")
+    with pytest.raises(ScenarioError, match="colour"):
+        load_settings(path)
+
+
+def test_loopback_addresses():
+    assert is_loopback("127.0.0.1") and is_loopback("::1") and is_loopback("localhost")
+    assert not is_loopback("0.0.0.0") and not is_loopback("example.org")
+
+
+def test_service_imports_no_run_study_drivers_or_sumo():
+    code = (
+        "import sys\n"
+        "import gameplan_sumo.service.app, gameplan_sumo.service.client\n"
+        "bad = ('gameplan_sumo.run', 'gameplan_sumo.study', 'gameplan_sumo.drivers',\n"
+        "       'gameplan_sumo.sumo', 'libsumo', 'traci', 'sumolib')\n"
+        "loaded = sorted(m for m in sys.modules if m.startswith(bad))\n"
+        "assert not loaded, loaded\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
