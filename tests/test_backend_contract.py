@@ -86,12 +86,15 @@ def test_hold_waits_at_the_stop_line_and_release_lets_go(sim):
 def test_release_before_the_vehicle_has_stopped_removes_the_pending_hold(sim):
     snap, i = _step_until(sim, _first_on("W2C_"))
     vehicle, lane = snap.ids[i], snap.lane[i]
-    refused = sim.apply([HoldAtStopLine(vehicle, "W2C", int(lane[-1]), 150.0), Release(vehicle)])
+    stop_at = 150.0
+    refused = sim.apply([HoldAtStopLine(vehicle, "W2C", int(lane[-1]), stop_at), Release(vehicle)])
     assert refused == []
+    passed = False
     for _ in range(60):
         sim.step()
-    where = _where(sim, vehicle)
-    assert where is None or where[0] != lane, "the hold was cancelled"
+        where = _where(sim, vehicle)
+        passed = passed or where is None or where[0] != lane or where[1] > stop_at + 2.0
+    assert passed, "the hold was cancelled: the vehicle drove past where it would have stopped"
 
 
 def test_speed_and_junction_risk_commands_are_carried_out(sim):

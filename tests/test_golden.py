@@ -2,8 +2,12 @@
 controller or the metrics.
 
 One run under SUMO's own rules and one per controlled case (holds, auctions, releases,
-flowing lanes, defections). If a change is meant to alter behaviour, regenerate with
-``python -m tests.test_golden`` and say why in the commit message.
+flowing lanes, defections), with the default model. If a change is meant to alter
+behaviour, regenerate with ``python -m tests.test_golden`` and say why in the commit message.
+
+The first studies' human model (envy of hidden valuations, blind defectors, noise-free
+styles, bids from the current zeta) survives as ablation settings; with them the runs must
+still give the figures recorded before the model changed (``golden_first_model_*``).
 """
 
 from __future__ import annotations
@@ -23,6 +27,15 @@ DATA = Path(__file__).parent / "data"
 GOLDEN = DATA / "golden_intersection_600s.json"
 GOLDEN_CONTROLLED = DATA / "golden_controlled_600s.json"
 OVERRIDES = ("duration_s=600", "seed=4")
+#: The first studies' model, as ablation settings.
+FIRST_MODEL = (
+    "incentive.trigger=envy-oracle",
+    "incentive.hazard=blind",
+    "incentive.base_rate_per_s=0.05",
+    "drivers.style_noise=0",
+    "drivers.speed_dev=0",
+    "behavior.bid_memory=current",
+)
 KEYS = (
     "vehicles_planned",
     "vehicles_aggressive",
@@ -54,7 +67,7 @@ CONTROLLED = {
 }
 
 
-def _run(scenario: str, overrides: tuple[str, ...], out: Path) -> dict:
+def _run(scenario: str, overrides: tuple[str, ...], out: Path):
     from gameplan_sumo.config import load_scenario
     from gameplan_sumo.run import prepare_run, run
 
@@ -70,14 +83,14 @@ def _digest(frame: pd.DataFrame, columns: list[str]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def golden_figures(out: Path) -> dict:
-    summary = _run("intersection", (), out)
+def golden_figures(out: Path, model: tuple[str, ...] = ()) -> dict:
+    summary = _run("intersection", model, out)
     return {k: summary.to_dict()[k] for k in KEYS}
 
 
-def controlled_figures(case: str, out: Path) -> dict:
+def controlled_figures(case: str, out: Path, model: tuple[str, ...] = ()) -> dict:
     scenario, overrides = CONTROLLED[case]
-    summary = _run(scenario, overrides, out)
+    summary = _run(scenario, (*overrides, *model), out)
     figures = {k: summary.to_dict()[k] for k in CONTROLLED_KEYS}
     vehicles = pd.read_parquet(out / "vehicles.parquet")
     auctions = pd.read_parquet(out / "auctions.parquet")
@@ -97,6 +110,14 @@ def test_golden_intersection(tmp_path):
 @pytest.mark.parametrize("case", sorted(CONTROLLED))
 def test_golden_controlled(case, tmp_path):
     assert controlled_figures(case, tmp_path) == json.loads(GOLDEN_CONTROLLED.read_text())[case]
+
+
+def test_first_model_reproduces_its_figures(tmp_path):
+    first = json.loads((DATA / "golden_first_model_intersection_600s.json").read_text())
+    assert golden_figures(tmp_path / "sumo", FIRST_MODEL) == first
+    first = json.loads((DATA / "golden_first_model_controlled_600s.json").read_text())
+    for case in ("intersection-gameplan", "roundabout-gameplan"):
+        assert controlled_figures(case, tmp_path / case, FIRST_MODEL) == first[case], case
 
 
 if __name__ == "__main__":

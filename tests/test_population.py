@@ -42,3 +42,35 @@ def test_same_seed_same_drivers():
     a = draw_drivers(50, np.random.default_rng(7), aggressive_share=0.3)
     b = draw_drivers(50, np.random.default_rng(7), aggressive_share=0.3)
     assert [(d.driver_class, d.valuation) for d in a] == [(d.driver_class, d.valuation) for d in b]
+
+
+def test_styles_are_noisy_evidence_not_a_readout():
+    from gameplan_sumo.drivers.population import PARAM_BOUNDS, individualise
+
+    base = draw_drivers(4000, np.random.default_rng(2), aggressive_share=0.33)
+    noisy = individualise(base, np.random.default_rng(5), style_noise=0.1)
+    assert [d.valuation for d in noisy] == [d.valuation for d in base], "valuations untouched"
+    for d in noisy:
+        for name, value in d.vtype_params.items():
+            lo, hi = PARAM_BOUNDS[name]
+            assert lo <= value <= hi, name
+    # speed factor no longer reads the class out: the class ranges overlap
+    sf = {
+        cls: np.array([d.vtype_params["speedFactor"] for d in noisy if d.driver_class == cls])
+        for cls in ("conservative", "aggressive")
+    }
+    assert sf["conservative"].max() > sf["aggressive"].min()
+    # ... and at one valuation, drivers differ
+    same_v = [d for d in individualise([base[0]] * 50, np.random.default_rng(9), 0.1)]
+    assert len({d.vtype_params["tau"] for d in same_v}) > 40
+
+
+def test_strategic_drivers_are_conservative_ones():
+    from gameplan_sumo.drivers.population import individualise
+
+    base = draw_drivers(2000, np.random.default_rng(4), aggressive_share=0.4)
+    drivers = individualise(base, np.random.default_rng(1), strategic_share=0.5)
+    strategic = [d for d in drivers if d.strategic]
+    assert strategic and not any(d.aggressive for d in strategic)
+    share = len(strategic) / sum(not d.aggressive for d in drivers)
+    assert share == pytest.approx(0.5, abs=0.05)

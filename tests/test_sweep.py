@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
@@ -96,6 +97,13 @@ def test_resume_reruns_only_what_is_missing(tmp_path):
     assert (lost / "summary.json").exists()
     pd.testing.assert_frame_equal(first.drop(columns="wall_s"), second.drop(columns="wall_s"))
     assert len(pd.read_parquet(out / "runs.parquet")) == 2, "nothing duplicated"
+    # a fresh clone has the committed runs.parquet but no run folders: nothing is redone
+    shutil.rmtree(out / "runs")
+    third = run_sweep(sw, out, local_executor(2), resume=True)
+    assert not (out / "runs").exists() or not any((out / "runs").iterdir())
+    pd.testing.assert_frame_equal(
+        second.drop(columns="wall_s"), third.drop(columns="wall_s"), check_dtype=False
+    )
 
 
 @pytest.mark.sumo
@@ -160,13 +168,13 @@ def test_dask_local_cluster_runs_the_smoke_sweep_like_the_local_pool(tmp_path):
     pd.testing.assert_frame_equal(local.drop(columns="wall_s"), dask.drop(columns="wall_s"))
 
 
-def test_a_block_may_name_its_own_base_scenario(tmp_path):
+def test_a_block_may_name_its_own_base_scenario_and_seeds(tmp_path):
     path = tmp_path / "bases.yaml"
     path.write_text(
         "schema_version: 1\n"
         "axes: {strategy: [sumo]}\n"
         "blocks:\n"
-        "  - {name: ring, base: roundabout}\n"
+        "  - {name: ring, base: roundabout, seeds: 3}\n"
         f"  - {{name: ramp, base: {SCENARIOS / 'merge.yaml'}}}\n"
     )
     sw = load_sweep(path)
@@ -174,6 +182,8 @@ def test_a_block_may_name_its_own_base_scenario(tmp_path):
         "ring": "roundabout.yaml",
         "ramp": "merge.yaml",
     }
+    assert [r.seed for r in sw.runs if r.block == "ring"] == [1, 2, 3], "a block's own seeds"
+    assert [r.seed for r in sw.runs if r.block == "ramp"] == [1]
     path.write_text("schema_version: 1\nblocks:\n  - {name: a, base: merge}\n  - {name: b}\n")
     with pytest.raises(ScenarioError, match="base: required key is missing"):
         load_sweep(path)

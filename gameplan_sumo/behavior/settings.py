@@ -18,7 +18,7 @@ class BehaviorConfig:
     profile: str = "cmetric+speed"
     #: Which zeta a bid uses: ``current``, ``zone-entry`` (frozen when the vehicle first came
     #: within the control zone) or ``trajectory-max`` (see ``behavior/bids.py``).
-    bid_memory: str = "current"
+    bid_memory: str = "zone-entry"
     #: Rolling observation window [s] (the paper's 5 s observation period).
     window_s: float = 5.0
     #: Traffic-graph radius mu: vehicles closer than this are neighbours [m].

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ..behavior import INDICATORS, available_profiles
 from ..behavior.bids import BID_MEMORY_MODES
 from ..control import available_strategies
+from ..drivers.settings import TRIGGERS
 from ..model.errors import ScenarioError
 from .schema import SCHEMA_VERSION, Scenario
 from .units import parse_speed
@@ -107,7 +108,17 @@ def check_values(s: Scenario) -> None:
     )
     need(0 < c.bid_share <= 1, "control.bid_share", "must be in (0, 1]")
     need(c.subsidy_per_s >= 0, "control.subsidy_per_s", "must be >= 0")
+    dr = s.drivers
+    need(dr.style_noise >= 0, "drivers.style_noise", f"must be >= 0, got {dr.style_noise}")
+    need(dr.speed_dev >= 0, "drivers.speed_dev", f"must be >= 0, got {dr.speed_dev}")
+    need(0 <= dr.strategic_share <= 1, "drivers.strategic_share", "must be in [0, 1]")
+    need(dr.strategic_range_m >= 0, "drivers.strategic_range_m", "must be >= 0")
     i = s.incentive
+    need(
+        i.trigger in TRIGGERS,
+        "incentive.trigger",
+        f"unknown trigger {i.trigger!r} (known: {', '.join(TRIGGERS)})",
+    )
     need(i.base_rate_per_s >= 0, "incentive.base_rate_per_s", "must be >= 0")
     need(i.wait_scale_s > 0, "incentive.wait_scale_s", "must be > 0")
     for opt in s.sumo.options:

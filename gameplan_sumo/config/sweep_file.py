@@ -14,7 +14,7 @@ A sweep file (YAML, ``schema_version: 1``)::
     blocks:                       # optional: several grids in one sweep, each adding its own
       - {name: share, axes: {drivers.aggressive_share: [0.2, 0.5]}}   # set/axes/zip/exclude
       - {name: speed, set: {speed_limit: 45mph}}
-      - {name: ring, base: roundabout}   # and its own base scenario, if it names one
+      - {name: ring, base: roundabout, seeds: 30}   # and its own base scenario and seeds
 
 Each run has a stable key (a hash of its overrides and seed), which names its folder.
 """
@@ -37,7 +37,7 @@ from .loading import load_scenario
 
 SWEEP_SCHEMA_VERSION = 1
 SWEEP_KEYS = {"schema_version", "name", "base", "set", "axes", "zip", "exclude", "seeds", "blocks"}
-BLOCK_KEYS = {"name", "base", "set", "axes", "zip", "exclude"}
+BLOCK_KEYS = {"name", "base", "set", "axes", "zip", "exclude", "seeds"}
 
 
 @dataclass(frozen=True)
@@ -98,11 +98,7 @@ def load_sweep(path: str | Path) -> Sweep:
     if "base" not in raw and not all("base" in b for b in blocks):
         raise ScenarioError(f"{where}base: required key is missing (here or in every block)")
     base = _resolve_base(str(raw["base"]), path.parent) if "base" in raw else ""
-    seeds = raw.get("seeds", 1)
-    if isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1:
-        seeds = list(range(1, seeds + 1))
-    elif not (isinstance(seeds, list) and seeds and all(isinstance(s, int) for s in seeds)):
-        raise ScenarioError(f"{where}seeds: a count >= 1 or a list of integers")
+    seeds = _seeds(raw.get("seeds", 1), f"{where}seeds")
     runs, all_axes = [], []
     for k, block in enumerate(blocks):
         unknown = sorted(set(block) - BLOCK_KEYS)
@@ -110,6 +106,9 @@ def load_sweep(path: str | Path) -> Sweep:
             raise ScenarioError(f"{where}blocks[{k}].{unknown[0]}: unknown key")
         name = str(block.get("name", f"block{k}")) if raw.get("blocks") else ""
         block_base = _resolve_base(str(block["base"]), path.parent) if "base" in block else base
+        block_seeds = (
+            _seeds(block["seeds"], f"{where}blocks[{k}].seeds") if "seeds" in block else seeds
+        )
         merged = {
             "set": {
                 **_mapping(raw.get("set"), "set", where),
@@ -126,7 +125,7 @@ def load_sweep(path: str | Path) -> Sweep:
         all_axes += [a for a in merged["axes"] if a not in all_axes]
         for combo in combos:
             params = {**merged["set"], **combo}
-            for seed in seeds:
+            for seed in block_seeds:
                 key = run_key(block_base, params, seed, name)
                 spec = RunSpec(key, block_base, params, seed, name)
                 try:
@@ -138,6 +137,15 @@ def load_sweep(path: str | Path) -> Sweep:
                     ) from None
                 runs.append(spec)
     return Sweep(str(raw.get("name") or path.stem), base, runs, all_axes)
+
+
+def _seeds(value: Any, where: str) -> list[int]:
+    """``n`` (seeds 1..n) or an explicit list of seeds."""
+    if isinstance(value, int) and not isinstance(value, bool) and value >= 1:
+        return list(range(1, value + 1))
+    if isinstance(value, list) and value and all(isinstance(s, int) for s in value):
+        return list(value)
+    raise ScenarioError(f"{where}: a count >= 1 or a list of integers")
 
 
 def _grid(spec: dict[str, Any], where: str) -> list[dict[str, Any]]:

@@ -16,7 +16,7 @@ import pandas as pd
 from ..model.errors import ScenarioError
 from ..model.network import NetworkModel
 from ..model.seeds import SeedPlan
-from .population import Driver, draw_drivers
+from .population import Driver, draw_drivers, individualise
 from .settings import DemandConfig, DriversConfig
 
 
@@ -86,6 +86,9 @@ def plan_vehicles(
         drivers = [drv for n in sizes for drv in draw_drivers(int(n), driver_rng, share, count)]
     else:
         drivers = draw_drivers(len(trips), driver_rng, share, count)
+    drivers = individualise(
+        drivers, seeds.rng("styles"), population.style_noise, population.strategic_share
+    )
     width = max(1, len(str(len(trips) - 1)))
     vehicles = []
     for k, ((depart, src, episode), driver) in enumerate(zip(trips, drivers, strict=True)):
@@ -112,6 +115,7 @@ GROUND_TRUTH_COLUMNS = (
     "driver_class",
     "aggressive",
     "valuation",
+    "strategic",
 )
 
 
@@ -128,6 +132,7 @@ def ground_truth_frame(vehicles: list[PlannedVehicle]) -> pd.DataFrame:
             "driver_class": v.driver.driver_class,
             "aggressive": v.driver.aggressive,
             "valuation": v.driver.valuation,
+            "strategic": v.driver.strategic,
         }
         row.update({f"style_{k}": val for k, val in v.driver.vtype_params.items()})
         rows.append(row)

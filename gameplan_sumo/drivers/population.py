@@ -11,6 +11,7 @@ the results table, never into a :class:`~gameplan_sumo.observation.Snapshot`.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -71,16 +72,45 @@ AGGRESSIVE = DriverClass(
 )
 
 
+#: Valid range of every style parameter (noise is clipped into it).
+PARAM_BOUNDS: dict[str, tuple[float, float]] = {
+    "speedFactor": (0.5, 2.0),
+    "accel": (0.5, 6.0),  # [m/s2]
+    "decel": (1.0, 9.0),  # [m/s2]
+    "tau": (0.2, 3.0),  # [s]
+    "sigma": (0.0, 1.0),
+    "impatience": (0.0, 1.0),
+    "lcAssertive": (0.0, 20.0),
+    "lcSpeedGain": (0.0, 20.0),
+    "lcKeepRight": (0.0, 20.0),
+    "lcCooperative": (0.0, 1.0),
+    "jmIgnoreFoeProb": (0.0, 1.0),
+    "jmIgnoreFoeSpeed": (0.0, 50.0),  # [m/s]
+    "jmIgnoreJunctionFoeProb": (0.0, 1.0),
+}
+
+
 @dataclass(frozen=True)
 class Driver:
     driver_class: str
     valuation: float
     vtype_params: dict[str, float] = field(repr=False)
     color: str = field(repr=False, default="")
+    #: Acts aggressive on the approach to a controlled junction to win its auction.
+    strategic: bool = False
 
     @property
     def aggressive(self) -> bool:
         return self.driver_class == AGGRESSIVE.name
+
+
+def _noisy(params: dict[str, float], noise: np.ndarray) -> dict[str, float]:
+    """Each parameter times (1 + noise), clipped to its valid range."""
+    out = {}
+    for (name, value), e in zip(params.items(), noise, strict=False):
+        lo, hi = PARAM_BOUNDS[name]
+        out[name] = round(float(np.clip(value * (1.0 + e), lo, hi)), 4)
+    return out
 
 
 def draw_drivers(
@@ -90,7 +120,8 @@ def draw_drivers(
     aggressive_count: int | None = None,
 ) -> list[Driver]:
     """Draw ``n`` drivers: each aggressive with probability ``aggressive_share``, or exactly
-    ``aggressive_count`` of them aggressive (chosen at random) when that is given."""
+    ``aggressive_count`` of them aggressive (chosen at random) when that is given. Styles
+    are the class's at each driver's valuation (see :func:`individualise` for the noise)."""
     if aggressive_count is not None:
         if aggressive_count > n:
             raise ValueError(f"{aggressive_count} aggressive drivers requested among {n} vehicles")
@@ -106,3 +137,26 @@ def draw_drivers(
         v = round(lo + ui * (hi - lo), 6)
         drivers.append(Driver(cls.name, v, cls.vtype_params(v), cls.color))
     return drivers
+
+
+def individualise(
+    drivers: list[Driver],
+    rng: np.random.Generator,
+    style_noise: float = 0.0,
+    strategic_share: float = 0.0,
+) -> list[Driver]:
+    """Give each driver its own style around its class's (relative noise ``style_noise`` per
+    parameter) and make a share ``strategic_share`` of the conservative ones strategic.
+    Uses its own random stream, so classes and valuations stay those of :func:`draw_drivers`."""
+    n = len(drivers)
+    width = max(len(CONSERVATIVE.params), len(AGGRESSIVE.params))
+    noise = style_noise * rng.standard_normal((n, width))
+    strategic = rng.random(n) < strategic_share
+    return [
+        dataclasses.replace(
+            d,
+            vtype_params=_noisy(d.vtype_params, noise[k]) if style_noise > 0 else d.vtype_params,
+            strategic=bool(strategic[k]) and not d.aggressive,
+        )
+        for k, d in enumerate(drivers)
+    ]

@@ -33,13 +33,37 @@ class DriversConfig:
     #: Exact number of aggressive drivers (overrides the share): per episode in episode
     #: mode (the paper's "# aggressive agents"), among all vehicles of the run in flow mode.
     aggressive_count: int | None = None
+    #: Per-driver noise between valuation and style: every style parameter is the class's
+    #: value at v times (1 + style_noise * N(0, 1)), clipped to its valid range (0: none).
+    style_noise: float = 0.1
+    #: SUMO's speedDev: each vehicle draws its own speed factor around its style's (0: none).
+    speed_dev: float = 0.1
+    #: Share of conservative drivers who act aggressive on the approach to a controlled
+    #: junction (faster, eager to change lanes) to raise their profile and win the auction.
+    strategic_share: float = 0.0
+    #: How far before the control zone strategic drivers start acting [m].
+    strategic_range_m: float = 150.0
+
+
+#: Names of the defection triggers (``drivers/triggers.py``).
+TRIGGERS = ("impatience", "unfairness", "envy-oracle")
 
 
 @dataclass(frozen=True)
 class IncentiveConfig:
-    """Defection model of the simulated drivers (``compliance: incentive``), see ``gameplan_sumo/drivers/reactions.py``."""
+    """Defection model of the simulated drivers (``compliance: incentive``), see
+    ``gameplan_sumo/drivers/triggers.py`` and ``reactions.py``."""
 
-    #: Rate at which an envious driver with valuation 1 breaks form when it has just stopped [1/s].
-    base_rate_per_s: float = 0.05
-    #: The rate grows by the base rate for every this-many seconds waited [s].
+    #: What makes a held driver break form: ``impatience`` (its own valuation and wait),
+    #: ``unfairness`` (vehicles it saw arrive after it go before it), or ``envy-oracle`` (a
+    #: driver with a lower hidden valuation ranked ahead: an ablation that reads hidden data).
+    trigger: str = "impatience"
+    #: Rate scale [1/s]: impatience: base * v * wait / wait_scale_s; unfairness:
+    #: base * v * (vehicles seen jumping the queue); envy-oracle: base * v * (1 + wait / wait_scale_s).
+    base_rate_per_s: float = 0.01
+    #: Waiting time over which the impatience (and envy-oracle) hazard grows by one base rate [s].
     wait_scale_s: float = 10.0
+    #: How a driver who broke form drives: ``own-junction-model`` (ignores the hold, keeps
+    #: SUMO's right-of-way checks with its own style's jmIgnore* and impatience, as under
+    #: SUMO's own rules) or ``blind`` (speed mode 55: ignores every foe; an ablation).
+    hazard: Literal["own-junction-model", "blind"] = "own-junction-model"

@@ -85,7 +85,16 @@ class SetJunctionRisk:
     impatience: float
 
 
-Command = HoldAtStopLine | Release | SetSpeed | SetSpeedMode | SetJunctionRisk
+@dataclass(frozen=True)
+class SetSpeedFactor:
+    """Simulated-driver side only: a driver's own speed factor (its desired speed over the
+    limit), e.g. a strategic driver speeding on the approach. A controller never sends this."""
+
+    vehicle: str
+    factor: float
+
+
+Command = HoldAtStopLine | Release | SetSpeed | SetSpeedMode | SetJunctionRisk | SetSpeedFactor
 
 
 @dataclass(frozen=True)

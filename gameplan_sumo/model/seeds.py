@@ -13,7 +13,7 @@ from typing import Literal
 
 import numpy as np
 
-Stream = Literal["traffic", "drivers", "control", "humans"]
+Stream = Literal["traffic", "drivers", "control", "humans", "styles"]
 
 #: stream -> its child slot of the scenario seed (never reuse or renumber a slot).
 STREAM_SLOTS: dict[str, int] = {
@@ -21,6 +21,7 @@ STREAM_SLOTS: dict[str, int] = {
     "drivers": 1,  # population: classes, valuations
     "control": 2,  # controller: tie-breaks, random bids, wallets
     "humans": 3,  # simulated drivers' reactions: defections
+    "styles": 4,  # each driver's own style around its class's; strategic drivers
 }
 
 

@@ -25,6 +25,7 @@ from ..control.events import TurnOrderControl
 from ..control.registry import Controller
 from ..drivers.demand import ground_truth_frame
 from ..drivers.reactions import Drivers
+from ..model.agents import ActiveAgentIndex
 from ..model.commands import CommandRefused
 from ..model.snapshot import Snapshot
 from ..sumo.backend import Backend, make_backend
@@ -164,11 +165,13 @@ def _build_controller(
     if not isinstance(controller, TurnOrderControl):
         return controller, None
     drivers = Drivers(
-        {v.id: v.driver.valuation for v in prep.vehicles},
+        {v.id: v.driver for v in prep.vehicles},
         s.incentive,
         s.seeds.rng("humans"),
         s.step_length_s,
+        ActiveAgentIndex(prep.network.junctions.values(), s.control.zone_length_m),
         defect=s.compliance == "incentive",
+        strategic_range_m=s.drivers.strategic_range_m,
     )
     return controller, drivers
 

@@ -106,7 +106,8 @@ def save_sumo_config(prep: PreparedRun, folder: Path) -> Path:
 
 def write_inputs(prep: PreparedRun, folder: Path) -> Path:
     """Routes, the edgeData additional and ``run.sumocfg`` into ``folder``; returns the config."""
-    write_atomic(folder / ROUTES, lambda p: write_routes(prep.vehicles, p))
+    speed_dev = prep.scenario.drivers.speed_dev
+    write_atomic(folder / ROUTES, lambda p: write_routes(prep.vehicles, p, speed_dev))
     write_text(
         folder / ADDITIONAL,
         f'<additional>\n    <edgeData id="crossings" file="{EDGEDATA}" excludeEmpty="true"/>\n</additional>\n',

@@ -10,12 +10,14 @@ goes on; a worker that dies takes only its run with it (retried once).
 from __future__ import annotations
 
 import json
+import time
 import traceback
 from collections.abc import Callable
 from concurrent.futures import Future, as_completed
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from ..config.loading import load_scenario
@@ -79,8 +81,12 @@ def run_sweep(
     """Execute every run not already complete (with ``resume``), then write
     ``runs.parquet`` and ``auctions.parquet``; returns the runs table.
 
-    ``progress(done, failed, total)`` is called after each run. A worker that dies takes
-    only its run with it: the executor is rebuilt and the rest go on.
+    With ``resume``, a run is complete if its folder has ``summary.json``, or if it has no
+    folder and an earlier ``runs.parquet`` (say, a committed one) lists it as done. While runs go on,
+    ``runs.parquet`` is rewritten (atomically) every ``CHECKPOINT_S`` with the runs finished
+    so far, so an interrupted sweep keeps them. ``progress(done, failed, total)`` is called
+    after each run. A worker that dies takes only its run with it: the executor is rebuilt
+    and the rest go on. ``auctions.parquet`` gathers the runs whose folders are present.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     runs_dir = out_dir / "runs"
@@ -97,19 +103,27 @@ def run_sweep(
         },
     )
     rows: dict[str, dict[str, Any]] = {}
+    earlier = _earlier_rows(out_dir) if resume else {}
     todo = []
     for spec in sweep.runs:
         run_dir = runs_dir / spec.key
         if resume and is_complete(run_dir):
             summary = json.loads((run_dir / SUMMARY).read_text())
             rows[spec.key] = {"status": "done", **_row(spec, summary)}
+        elif spec.key in earlier and not run_dir.exists():  # e.g. a fresh clone of the results
+            rows[spec.key] = earlier[spec.key]
         else:
             todo.append(spec)
     failed = 0
+    last_checkpoint = time.monotonic()
 
     def report() -> None:
+        nonlocal last_checkpoint
         if progress:
             progress(len(rows), failed, len(sweep.runs))
+        if time.monotonic() - last_checkpoint > CHECKPOINT_S:
+            write_parquet(out_dir / SWEEP_RUNS, _table(rows, sweep))
+            last_checkpoint = time.monotonic()
 
     report()
     attempts: dict[str, int] = {}
@@ -140,16 +154,7 @@ def run_sweep(
         finally:
             executor.shutdown(wait=True)
         todo += [s for s in futures.values() if s.key not in rows and s not in todo]
-    table = pd.DataFrame([rows[s.key] for s in sweep.runs])
-    head = [
-        "key",
-        "block",
-        "status",
-        *(["error"] if "error" in table else []),
-        *[c for c in table.columns if c.startswith("param.")],
-        "seed",
-    ]
-    table = table[head + sorted(c for c in table.columns if c not in head)]
+    table = _table(rows, sweep)
     write_parquet(out_dir / SWEEP_RUNS, table)
     auctions = [
         pd.read_parquet(runs_dir / s.key / AUCTIONS).assign(key=s.key)
@@ -159,3 +164,36 @@ def run_sweep(
     if auctions:
         write_parquet(out_dir / SWEEP_AUCTIONS, pd.concat(auctions, ignore_index=True))
     return table
+
+
+#: How often an unfinished sweep saves the runs finished so far [s].
+CHECKPOINT_S = 30.0
+
+
+def _table(rows: dict[str, dict[str, Any]], sweep: Sweep) -> pd.DataFrame:
+    """The runs finished so far, in the sweep's order, key and parameters first."""
+    table = pd.DataFrame([rows[s.key] for s in sweep.runs if s.key in rows])
+    if table.empty:
+        return table
+    head = [
+        "key",
+        "block",
+        "status",
+        *(["error"] if "error" in table else []),
+        *[c for c in table.columns if c.startswith("param.")],
+        "seed",
+    ]
+    return table[head + sorted(c for c in table.columns if c not in head)]
+
+
+def _earlier_rows(out_dir: Path) -> dict[str, dict[str, Any]]:
+    """Runs an earlier ``runs.parquet`` in ``out_dir`` lists as done, by key."""
+    path = out_dir / SWEEP_RUNS
+    if not path.is_file():
+        return {}
+    table = pd.read_parquet(path)
+    done = table[table["status"] == "done"]
+    return {
+        r["key"]: {k: v for k, v in r.items() if not (isinstance(v, float) and np.isnan(v))}
+        for r in done.to_dict("records")
+    }

@@ -31,6 +31,7 @@ from ..model.commands import (
     Release,
     SetJunctionRisk,
     SetSpeed,
+    SetSpeedFactor,
     SetSpeedMode,
 )
 from ..model.snapshot import Snapshot
@@ -92,6 +93,7 @@ class _SumoApi:
             SetSpeed: lambda c: self._api.vehicle.setSpeed(c.vehicle, c.speed_m_s),
             SetSpeedMode: lambda c: self._api.vehicle.setSpeedMode(c.vehicle, int(c.mode)),
             SetJunctionRisk: self._junction_risk,
+            SetSpeedFactor: lambda c: self._api.vehicle.setSpeedFactor(c.vehicle, c.factor),
         }
 
     def _hold(self, cmd: HoldAtStopLine) -> None:

@@ -8,7 +8,7 @@ from xml.sax.saxutils import quoteattr
 from ..drivers.demand import PlannedVehicle, vtype_id
 
 
-def write_routes(vehicles: list[PlannedVehicle], path: Path) -> None:
+def write_routes(vehicles: list[PlannedVehicle], path: Path, speed_dev: float = 0.0) -> None:
     """SUMO routes file: one vType per vehicle (its driver's style), then the vehicles."""
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
@@ -18,7 +18,7 @@ def write_routes(vehicles: list[PlannedVehicle], path: Path) -> None:
     for v in vehicles:
         attrs = " ".join(f'{k}="{val:g}"' for k, val in v.driver.vtype_params.items())
         lines.append(
-            f'    <vType id="{vtype_id(v.id)}" speedDev="0" color="{v.driver.color}" {attrs}/>'
+            f'    <vType id="{vtype_id(v.id)}" speedDev="{speed_dev:g}" color="{v.driver.color}" {attrs}/>'
         )
     for v in vehicles:
         lines.append(

@@ -1,6 +1,6 @@
 # The paper's Table "accuracy" (collision, deadlock and success rates by number of vehicles),
-# rebuilt in SUMO for our strategies: the crossing, episodes, 33 % aggressive, envious drivers.
-# Every cell: 10 seeds x 30 episodes. Report: gameplan-sumo report DIR -> report/accuracy_table.md
+# rebuilt in SUMO for our strategies: the crossing, episodes, 33 % aggressive, held drivers who
+# may break form (default trigger: impatience). Every cell: 30 seeds x 30 episodes. Report: gameplan-sumo report DIR -> report/accuracy_table.md
 schema_version: 1
 name: paper-accuracy
 base: ../intersection.yaml
@@ -14,4 +14,4 @@ set:
 axes:
   strategy: [gameplan, economic, fifo, random, sumo]
   demand.episode_vehicles: [2, 3, 4, 6, 8, 10]
-seeds: 10
+seeds: 30
