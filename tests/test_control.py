@@ -202,3 +202,18 @@ def test_time_welfare_rewards_short_waits_of_impatient_drivers():
     assert time_welfare(hi_first, vals) == pytest.approx((0.9 / 1 + 0.1 / 5) / 2)
     assert time_welfare(hi_first, vals) > time_welfare(lo_first, vals)
     assert time_welfare([JunctionEntry("C", "x", "unheld", 0, 0)], vals) is None
+
+
+def test_dont_block_the_box_waits_for_room_on_the_exit_lane():
+    """b (W->E) is first in the order, but a car stands just behind the junction on C2E_0:
+    b waits (keeping its turn) while d (S->N, another exit) goes; b goes once it clears."""
+    ctl = controller(bidder=FixedBids({"b": 9.0, "d": 1.0}))
+    queue = ("q", "C2E_0", 3.0, 0.0)
+    cmds = ctl.decide(snap(0, [("b", "W2C_0", 99, 0), ("d", "S2C_0", 99, 0), queue]))
+    cmds += ctl.decide(snap(1, [("b", "W2C_0", 99, 0), ("d", "S2C_0", 99, 0), queue]))
+    assert released(cmds) == ["d"], "no release into a blocked exit; a conflicting foe may go"
+    frames = [snap(2 + k, [("b", "W2C_0", 99, 0), queue]) for k in range(30)]
+    later = [c for f in frames for c in ctl.decide(f)]
+    assert "b" not in released(later), "not even the watchdog releases into spillback"
+    moving = ("q", "C2E_0", 20.0, 8.0)
+    assert released(ctl.decide(snap(40, [("b", "W2C_0", 99, 0), moving]))) == ["b"]

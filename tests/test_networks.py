@@ -30,7 +30,7 @@ def test_bundled_network_builds_with_internal_links(name):
     model = load_network_model(net)
     assert set(model.junctions) == junctions
     assert all(len(j.incoming_lanes) == lanes for j in model.junctions.values())
-    assert len(model.routes) == routes
+    assert sum(len(model.routes_from(s)) for s in model.source_edges) == routes
 
 
 def test_node_types_of_the_variants():

@@ -22,6 +22,10 @@ class ControlConfig:
     min_yield_speed_m_s: float = 5.0
     #: Merging into flowing traffic only when no conflicting vehicle is this close in time [s].
     merge_gap_s: float = 3.0
+    #: Don't block the box: no release while a vehicle slower than ``exit_slow_m_s`` is within
+    #: this distance of the start of the movement's exit lane [m, m/s].
+    exit_room_m: float = 12.5
+    exit_slow_m_s: float = 3.0
     #: Economic auction: initial wallets drawn uniformly in [wallet_min, wallet_max] [credits].
     wallet_min: float = 50.0
     wallet_max: float = 150.0

@@ -81,6 +81,9 @@ class TurnController:
         }
         #: Every incoming lane of a controlled junction (where drivers meet the controller).
         self.controlled_lanes = frozenset(self._lane)
+        #: Exit lanes of controlled movements, and those blocked right now.
+        self._exit_lane_of = {link.to_lane for j in junctions.values() for link in j.links}
+        self._blocked_exits: set[str] = set()
         self._next_auction = 0
         #: What the controller did (the evaluation side adds valuations, welfare, outcomes).
         self.events = ControllerEvents()
@@ -129,6 +132,10 @@ class TurnController:
     def decide(self, snap: Snapshot) -> list[Command]:
         self.bidder.observe(snap)
         traffic = self.agents_index.traffic(snap)
+        exits = self._exit_queues(snap)
+        self._blocked_exits = {
+            lane for lane, idx in exits.items() if any(self._blocks_entry(snap, i) for i in idx)
+        }
         in_network = set(snap.ids)
         commands: list[Command] = []
         for jid, j in self.junctions.items():
@@ -283,12 +290,18 @@ class TurnController:
                 free = not busy and not ahead
             if free and not self._gap_is_open(j, snap, link, on_lanes):
                 free = False
+            if not self._exit_has_room(j, link):
+                continue  # don't block the box: it keeps its turn, others may go meanwhile
             if free:
                 cmds += self._go(j, v, link, now, forced=False)
             else:
                 ahead.append(link)
                 held_ahead.append(link)
-        waiting = [v for v in pending if v in j.held]
+        waiting = [
+            v
+            for v in pending
+            if v in j.held and self._exit_has_room(j, self._movement(j, snap, leads[v]))
+        ]
         if waiting and now - j.last_progress_s >= s.watchdog_s:
             v = waiting[0]
             cmds += self._go(j, v, self._movement(j, snap, leads[v]), now, forced=True)
@@ -296,6 +309,26 @@ class TurnController:
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))
         return cmds
+
+    def _exit_queues(self, snap: Snapshot) -> dict[str, list[int]]:
+        """Vehicles on the exit lanes of controlled junctions, by lane."""
+        out: dict[str, list[int]] = {}
+        exits = self._exit_lane_of
+        for i, lane in enumerate(snap.lane):
+            if lane in exits:
+                out.setdefault(lane, []).append(i)
+        return out
+
+    def _blocks_entry(self, snap: Snapshot, i: int) -> bool:
+        """A slow vehicle close behind the junction: one more would stand in the box."""
+        s = self.settings
+        return snap.lane_pos_m[i] < s.exit_room_m and snap.speed_m_s[i] < s.exit_slow_m_s
+
+    def _exit_has_room(self, j: _Junction, link: int | None) -> bool:
+        """Is there room behind the junction on the movement's exit lane (don't block the box)?"""
+        if link is None:
+            return True
+        return j.model.links_by_index()[link].to_lane not in self._blocked_exits
 
     def _gap_is_open(
         self, j: _Junction, snap: Snapshot, link: int | None, on_lanes: dict[str, list[int]]

@@ -53,9 +53,7 @@ def plan_vehicles(
     seeds: SeedPlan,
 ) -> list[PlannedVehicle]:
     """All vehicles of a run, sorted by departure time (flows for ``duration_s`` [s])."""
-    destinations = {
-        src: sorted(dst for (s, dst) in net.routes if s == src) for src in net.source_edges
-    }
+    destinations = {src: sorted(net.routes_from(src)) for src in net.source_edges}
     approaches = sorted(src for src, dsts in destinations.items() if dsts)
     if not approaches:
         raise ScenarioError(
@@ -95,7 +93,7 @@ def plan_vehicles(
         dst = destinations[src][traffic_rng.integers(len(destinations[src]))]
         vehicles.append(
             PlannedVehicle(
-                f"veh{k:0{width}d}", depart, src, dst, net.routes[(src, dst)], episode, driver
+                f"veh{k:0{width}d}", depart, src, dst, net.route(src, dst), episode, driver
             )
         )
     return vehicles

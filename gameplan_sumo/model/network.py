@@ -6,8 +6,11 @@ so that the controller, the deadlock detector and the profiles never touch sumol
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from dataclasses import dataclass, field
 from pathlib import Path
+
+import networkx as nx
 
 
 @dataclass(frozen=True)
@@ -53,6 +56,14 @@ class JunctionModel:
                 fallback = link
         return fallback
 
+    def links_by_index(self) -> dict[int, Link]:
+        """SUMO link index -> movement."""
+        return self._links_by_index
+
+    @functools.cached_property
+    def _links_by_index(self) -> dict[int, Link]:
+        return {link.index: link for link in self.links}
+
     def conflict(self, a: int, b: int) -> bool:
         """Do links ``a`` and ``b`` conflict (cross or merge)? A link never conflicts with itself
         here: two vehicles on one movement follow each other."""
@@ -61,19 +72,56 @@ class JunctionModel:
 
 @dataclass(frozen=True)
 class NetworkModel:
-    """What the project needs of a network: junctions, and source / sink edges for demand."""
+    """What the project needs of a network: controlled junctions, the passenger-car road
+    graph, and source / sink edges for demand."""
 
     path: Path
+    #: The junctions under control.
     junctions: dict[str, JunctionModel]
-    #: Edges where traffic enters: no edge leads into them.
+    #: Edges where traffic enters: nothing but a turnaround leads into them (every edge of
+    #: a network without such a fringe).
     source_edges: tuple[str, ...]
-    #: Edges where traffic leaves: they lead nowhere.
+    #: Edges where traffic leaves: they lead nowhere but back (likewise).
     sink_edges: tuple[str, ...]
-    #: Shortest route (edge ids) for every reachable (source, sink) pair.
-    routes: dict[tuple[str, str], tuple[str, ...]]
+    #: Normal edge -> the edges a passenger car may drive onto from it (lane permissions
+    #: respected on both sides of each connection).
+    successors: dict[str, tuple[str, ...]]
+    #: Length of every normal edge [m].
+    edge_length_m: dict[str, float]
     normal_edges: tuple[str, ...]
     #: Speed limit of every normal lane [m/s] (map data, not vehicle ground truth).
     lane_speed_m_s: dict[str, float]
+    #: Junctions with two or more incoming edges that are not under control, and why.
+    skipped_junctions: dict[str, str] = field(default_factory=dict)
+
+    @functools.cached_property
+    def _graph(self) -> nx.DiGraph:
+        graph = nx.DiGraph()
+        graph.add_nodes_from(self.successors)
+        for edge, nexts in self.successors.items():
+            for nxt in nexts:
+                graph.add_edge(edge, nxt, length=self.edge_length_m[nxt])
+        return graph
+
+    @functools.cached_property
+    def _route_cache(self) -> dict[str, dict[str, tuple[str, ...]]]:
+        return {}
+
+    def routes_from(self, source: str) -> dict[str, tuple[str, ...]]:
+        """Shortest route (by length) from ``source`` to every sink it can reach."""
+        found = self._route_cache.get(source)
+        if found is None:
+            paths = nx.single_source_dijkstra_path(self._graph, source, weight="length")
+            found = self._route_cache[source] = {
+                sink: tuple(paths[sink])
+                for sink in self.sink_edges
+                if sink in paths and sink != source
+            }
+        return found
+
+    def route(self, source: str, sink: str) -> tuple[str, ...] | None:
+        """Shortest route (edge ids) from ``source`` to ``sink``, or None if none."""
+        return self.routes_from(source).get(sink)
 
 
 def internal_lane_junction(lane_id: str) -> str | None:

@@ -29,77 +29,140 @@ def read_sumo_net(path: Path):
         raise ScenarioError(f"network: cannot read {path}: {exc}") from None
 
 
-def load_network_model(path: Path, junction_ids: list[str] | str = "auto") -> NetworkModel:
-    """Junction, source/sink and route model of the network at ``path``.
+#: SUMO node types whose right of way the controller can take over (no signal program).
+CONTROLLABLE_TYPES = frozenset(
+    {"priority", "priority_stop", "right_before_left", "left_before_right", "allway_stop", "zipper"}
+)
+#: The vehicle class demand is made for (routes respect its lane permissions).
+VEHICLE_CLASS = "passenger"
+_TURN = ("t", "T")
 
-    ``junction_ids="auto"`` selects every node with at least two incoming edges.
-    """
-    net = read_sumo_net(path)
+
+def _why_not_controlled(node, net_type: str) -> str | None:
+    """Why a node with two or more incoming edges is left to SUMO (None: it can be controlled)."""
+    if net_type.startswith("traffic_light"):
+        return "signalized: keeps its signal program (set signals: remove to control it)"
+    if net_type == "unregulated":
+        return "unregulated: SUMO detects no junction collisions there"
+    if net_type not in CONTROLLABLE_TYPES:
+        return f"node type {net_type!r} is not controlled"
+    return None
+
+
+def _junction_model(node, ring_edges: set[str]) -> JunctionModel:
+    lanes = [lane for e in node.getIncoming() for lane in e.getLanes()]
+    links = tuple(
+        Link(
+            c.getJunctionIndex(),
+            c.getFromLane().getID(),
+            c.getTo().getID(),
+            c.getToLane().getID(),
+            c.getViaLaneID() or "",
+            c.getDirection(),
+            c.getState(),
+        )
+        for c in node.getConnections()
+        if c.getJunctionIndex() >= 0
+    )
+    foes = frozenset(
+        (a.index, b.index)
+        for a in links
+        for b in links
+        if a.index != b.index and (node.areFoes(a.index, b.index) or node.areFoes(b.index, a.index))
+    )
+    return JunctionModel(
+        id=node.getID(),
+        node_type=node.getType(),
+        incoming_lanes=tuple(lane.getID() for lane in lanes),
+        incoming_lane_length_m=tuple(float(lane.getLength()) for lane in lanes),
+        outgoing_edges=tuple(e.getID() for e in node.getOutgoing()),
+        links=links,
+        foes=foes,
+        flowing_lanes=frozenset(
+            lane.getID() for lane in lanes if _is_flowing(lane.getEdge(), node, ring_edges)
+        ),
+    )
+
+
+def _select(net, path: Path, junction_ids: list[str] | str) -> tuple[dict, dict[str, str]]:
+    """The junctions to control and, for ``auto``, the ones left to SUMO with the reason.
+
+    ``auto``: every unsignalized node of a controllable type whose movements conflict.
+    An explicit list must name nodes the controller can model."""
     nodes = {n.getID(): n for n in net.getNodes()}
-    if junction_ids == "auto":
-        wanted = sorted(i for i, n in nodes.items() if len(n.getIncoming()) >= 2)
-        if not wanted:
-            raise ScenarioError(f"network: {path} has no junction with two or more incoming edges")
-    else:
+    ring_edges = {str(e) for r in net.getRoundabouts() for e in r.getEdges()}
+    if junction_ids != "auto":
         missing = [j for j in junction_ids if j not in nodes]
         if missing:
             raise ScenarioError(
                 f"junctions: network {path.name} has no junction {missing[0]!r}"
                 f" (it has {len(nodes)} nodes, e.g. {', '.join(sorted(nodes)[:6])})"
             )
-        wanted = list(junction_ids)
-    ring_edges = {str(e) for r in net.getRoundabouts() for e in r.getEdges()}
-    junctions = {}
-    for jid in wanted:
+        for jid in junction_ids:
+            why = _why_not_controlled(nodes[jid], nodes[jid].getType())
+            if why is not None:
+                raise ScenarioError(f"junctions: {jid!r} cannot be controlled: {why}")
+        return {j: _junction_model(nodes[j], ring_edges) for j in junction_ids}, {}
+    chosen, skipped = {}, {}
+    for jid in sorted(nodes):
         node = nodes[jid]
-        lanes = [lane for e in node.getIncoming() for lane in e.getLanes()]
-        links = tuple(
-            Link(
-                c.getJunctionIndex(),
-                c.getFromLane().getID(),
-                c.getTo().getID(),
-                c.getToLane().getID(),
-                c.getViaLaneID() or "",
-                c.getDirection(),
-                c.getState(),
-            )
-            for c in node.getConnections()
-            if c.getJunctionIndex() >= 0
+        if len(node.getIncoming()) < 2:
+            continue
+        why = _why_not_controlled(node, node.getType())
+        model = _junction_model(node, ring_edges) if why is None else None
+        if model is not None and not model.foes:
+            why = "no conflicting movements"
+        if why is None:
+            chosen[jid] = model
+        else:
+            skipped[jid] = why
+    if not chosen:
+        raise ScenarioError(
+            f"network: {path} has no junction the controller can take over "
+            f"({len(skipped)} left to SUMO, e.g. {next(iter(skipped.values()), 'none')})"
         )
-        foes = frozenset(
-            (a.index, b.index)
-            for a in links
-            for b in links
-            if a.index != b.index
-            and (node.areFoes(a.index, b.index) or node.areFoes(b.index, a.index))
-        )
-        junctions[jid] = JunctionModel(
-            id=jid,
-            node_type=node.getType(),
-            incoming_lanes=tuple(lane.getID() for lane in lanes),
-            incoming_lane_length_m=tuple(float(lane.getLength()) for lane in lanes),
-            outgoing_edges=tuple(e.getID() for e in node.getOutgoing()),
-            links=links,
-            foes=foes,
-            flowing_lanes=frozenset(
-                lane.getID() for lane in lanes if _is_flowing(lane.getEdge(), node, ring_edges)
-            ),
-        )
-    edges = [e for e in net.getEdges() if e.getFunction() == "" and e.allows("passenger")]
-    sources = tuple(e.getID() for e in edges if not e.getIncoming())
-    sinks = tuple(e.getID() for e in edges if not e.getOutgoing())
-    routes = {}
-    for src in sources:
-        for dst in sinks:
-            path_edges, _cost = net.getShortestPath(net.getEdge(src), net.getEdge(dst))
-            if path_edges:
-                routes[(src, dst)] = tuple(e.getID() for e in path_edges)
+    return chosen, skipped
+
+
+def load_network_model(path: Path, junction_ids: list[str] | str = "auto") -> NetworkModel:
+    """Junction, road graph and source/sink model of the network at ``path``, for passenger
+    cars (lane permissions respected). See :func:`_select` for which junctions.
+
+    Sources are the fringe edges nothing but a turnaround leads into, sinks the ones that
+    lead nowhere but back; a network without a fringe (a plain grid) uses every edge for
+    both, as SUMO's randomTrips does."""
+    net = read_sumo_net(path)
+    junctions, skipped = _select(net, path, junction_ids)
+    edges = [e for e in net.getEdges() if e.getFunction() == "" and e.allows(VEHICLE_CLASS)]
+    ids = {e.getID() for e in edges}
+    successors: dict[str, set[str]] = {e.getID(): set() for e in edges}
+    into: dict[str, set[str]] = {e.getID(): set() for e in edges}  # non-turnaround entries
+    onward: dict[str, set[str]] = {e.getID(): set() for e in edges}  # non-turnaround exits
+    for e in edges:
+        for lane in e.getLanes():
+            if not lane.allows(VEHICLE_CLASS):
+                continue
+            for c in lane.getOutgoing():
+                to = c.getToLane()
+                to_edge = to.getEdge().getID()
+                if to_edge not in ids or not to.allows(VEHICLE_CLASS):
+                    continue
+                successors[e.getID()].add(to_edge)
+                if c.getDirection() not in _TURN:
+                    onward[e.getID()].add(to_edge)
+                    into[to_edge].add(e.getID())
+    sources = tuple(e.getID() for e in edges if not into[e.getID()] and onward[e.getID()])
+    sinks = tuple(e.getID() for e in edges if not onward[e.getID()] and into[e.getID()])
+    if not sources or not sinks:  # a closed network (e.g. a plain grid): no fringe to enter by
+        sources = sinks = tuple(e.getID() for e in edges if successors[e.getID()])
     return NetworkModel(
         path=path,
         junctions=junctions,
         source_edges=sources,
         sink_edges=sinks,
-        routes=routes,
+        successors={k: tuple(sorted(v)) for k, v in successors.items()},
+        edge_length_m={e.getID(): float(e.getLength()) for e in edges},
         normal_edges=tuple(e.getID() for e in edges),
         lane_speed_m_s={ln.getID(): float(ln.getSpeed()) for e in edges for ln in e.getLanes()},
+        skipped_junctions=skipped,
     )
