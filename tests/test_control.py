@@ -217,3 +217,18 @@ def test_dont_block_the_box_waits_for_room_on_the_exit_lane():
     assert "b" not in released(later), "not even the watchdog releases into spillback"
     moving = ("q", "C2E_0", 20.0, 8.0)
     assert released(ctl.decide(snap(40, [("b", "W2C_0", 99, 0), moving]))) == ["b"]
+
+
+def test_a_refused_hold_makes_an_uncontrolled_arrival_that_blocks_its_foes():
+    from gameplan_sumo.model.commands import CommandRefused
+
+    ctl = controller(bidder=FixedBids({"b": 9.0}))
+    cmds = ctl.decide(snap(0, [("a", "N2C_0", 97, 12)]))  # too close to brake, as SUMO says
+    hold = next(c for c in cmds if isinstance(c, HoldAtStopLine) and c.vehicle == "a")
+    ctl.note_refused([CommandRefused(hold, "too close to brake")], 0.0)
+    assert ctl.unheld_arrivals == 1 and "a" not in ctl.held_agents("C")
+    # b (W->E) conflicts with a's N->S movement: it waits while a approaches and crosses
+    cmds = ctl.decide(snap(1, [("a", "N2C_0", 99, 10), ("b", "W2C_0", 99, 0)]))
+    cmds += ctl.decide(snap(2, [("a", ":C_0_0", 2, 10), ("b", "W2C_0", 99, 0)]))
+    assert "b" not in released(cmds)
+    assert "b" in released(ctl.decide(snap(3, [("b", "W2C_0", 99, 0)]))), "a has left"

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal, Protocol, runtime_checkable
 
+from ..model.commands import CommandRefused
+
 
 @dataclass(frozen=True)
 class AuctionHeld:
@@ -94,3 +96,10 @@ class TurnOrderControl(Protocol):
     def note_defection(
         self, vehicle: str, junction: str, link: int | None, now_s: float
     ) -> None: ...
+
+
+@runtime_checkable
+class RefusalAware(Protocol):
+    """A controller that wants to know which of its commands SUMO refused."""
+
+    def note_refused(self, refused: list[CommandRefused], now_s: float) -> None: ...

@@ -28,11 +28,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model.agents import ActiveAgentIndex
-from ..model.commands import Command, HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
+from ..model.commands import (
+    Command,
+    CommandRefused,
+    HoldAtStopLine,
+    Release,
+    SetSpeed,
+    SetSpeedMode,
+    SpeedMode,
+)
 from ..model.network import JunctionModel
 from ..model.snapshot import Snapshot
 from .auction import AuctionResult, run_auction
 from .bidding import Bidder
+from .box import BoxGuard
 from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
 from .settings import ControlConfig
 
@@ -81,9 +90,12 @@ class TurnController:
         }
         #: Every incoming lane of a controlled junction (where drivers meet the controller).
         self.controlled_lanes = frozenset(self._lane)
-        #: Exit lanes of controlled movements, and those blocked right now.
-        self._exit_lane_of = {link.to_lane for j in junctions.values() for link in j.links}
-        self._blocked_exits: set[str] = set()
+        #: Don't block the box: which exit lanes have no room right now.
+        self.box = BoxGuard(junctions.values(), settings.exit_room_m, settings.exit_slow_m_s)
+        #: vehicle -> (junction, movement) of its latest hold, to place a refused one.
+        self._hold_of: dict[str, tuple[str, int | None]] = {}
+        #: Vehicles whose hold SUMO refused: driven through as uncontrolled arrivals.
+        self.unheld_arrivals = 0
         self._next_auction = 0
         #: What the controller did (the evaluation side adds valuations, welfare, outcomes).
         self.events = ControllerEvents()
@@ -132,14 +144,15 @@ class TurnController:
     def decide(self, snap: Snapshot) -> list[Command]:
         self.bidder.observe(snap)
         traffic = self.agents_index.traffic(snap)
-        exits = self._exit_queues(snap)
-        self._blocked_exits = {
-            lane for lane, idx in exits.items() if any(self._blocks_entry(snap, i) for i in idx)
-        }
+        self.box.observe(snap)
         in_network = set(snap.ids)
         commands: list[Command] = []
         for jid, j in self.junctions.items():
             t = traffic[jid]
+            if not (t.on_lanes or t.inside or j.held or j.released or j.slowed or j.agents):
+                j.zone_entry_s.clear()  # nobody here: nothing to decide, nothing to remember
+                j.active_since.clear()
+                continue
             commands += self._junction_step(j, snap, t.on_lanes, t.inside, in_network)
         return commands
 
@@ -210,12 +223,30 @@ class TurnController:
 
     def _hold(self, model: JunctionModel, v: str, lane: str, next_edge: str) -> HoldAtStopLine:
         link = model.link_for(lane, next_edge)
+        self._hold_of[v] = (model.id, link.index if link else None)
         stop_lane = link.from_lane if link else lane
         edge, index = stop_lane.rsplit("_", 1)
         length = self._lane[stop_lane][1] if stop_lane in self._lane else self._lane[lane][1]
         return HoldAtStopLine(
             v, edge, int(index), max(0.0, length - self.settings.stop_before_end_m)
         )
+
+    def note_refused(self, refused: list[CommandRefused], now_s: float) -> None:
+        """SUMO refused these commands. A vehicle whose hold was refused (too close to brake,
+        an approach too short) cannot be stopped: it is an uncontrolled arrival, and blocks
+        conflicting movements until it has left the junction."""
+        for r in refused:
+            if not isinstance(r.command, HoldAtStopLine):
+                continue
+            v = r.command.vehicle
+            jid, link = self._hold_of.get(v, (None, None))
+            j = self.junctions.get(jid) if jid is not None else None
+            if j is None or v not in j.held:
+                continue
+            j.held.discard(v)
+            j.released[v] = link
+            self.unheld_arrivals += 1
+            self._log_crossing(j, v, now_s, "unheld")
 
     def _auction(
         self,
@@ -290,7 +321,7 @@ class TurnController:
                 free = not busy and not ahead
             if free and not self._gap_is_open(j, snap, link, on_lanes):
                 free = False
-            if not self._exit_has_room(j, link):
+            if not self.box.has_room(j.model, link):
                 continue  # don't block the box: it keeps its turn, others may go meanwhile
             if free:
                 cmds += self._go(j, v, link, now, forced=False)
@@ -300,7 +331,7 @@ class TurnController:
         waiting = [
             v
             for v in pending
-            if v in j.held and self._exit_has_room(j, self._movement(j, snap, leads[v]))
+            if v in j.held and self.box.has_room(j.model, self._movement(j, snap, leads[v]))
         ]
         if waiting and now - j.last_progress_s >= s.watchdog_s:
             v = waiting[0]
@@ -309,26 +340,6 @@ class TurnController:
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))
         return cmds
-
-    def _exit_queues(self, snap: Snapshot) -> dict[str, list[int]]:
-        """Vehicles on the exit lanes of controlled junctions, by lane."""
-        out: dict[str, list[int]] = {}
-        exits = self._exit_lane_of
-        for i, lane in enumerate(snap.lane):
-            if lane in exits:
-                out.setdefault(lane, []).append(i)
-        return out
-
-    def _blocks_entry(self, snap: Snapshot, i: int) -> bool:
-        """A slow vehicle close behind the junction: one more would stand in the box."""
-        s = self.settings
-        return snap.lane_pos_m[i] < s.exit_room_m and snap.speed_m_s[i] < s.exit_slow_m_s
-
-    def _exit_has_room(self, j: _Junction, link: int | None) -> bool:
-        """Is there room behind the junction on the movement's exit lane (don't block the box)?"""
-        if link is None:
-            return True
-        return j.model.links_by_index()[link].to_lane not in self._blocked_exits
 
     def _gap_is_open(
         self, j: _Junction, snap: Snapshot, link: int | None, on_lanes: dict[str, list[int]]

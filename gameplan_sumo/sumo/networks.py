@@ -26,7 +26,8 @@ NETCONVERT_OPTIONS: tuple[str, ...] = ("--no-turnarounds", "true")
 
 @dataclass(frozen=True)
 class NetworkSource:
-    """How to build one bundled network from files in ``networks/<folder>/``."""
+    """How to build one bundled network from files in ``networks/<folder>/``: plain XML for
+    netconvert, or a netgenerate configuration (``netgenerate_config``)."""
 
     name: str
     folder: str
@@ -34,10 +35,27 @@ class NetworkSource:
     edge_file: str
     connection_file: str | None
     description: str
+    netgenerate_config: str = ""
 
     def files(self, root: Path) -> list[Path]:
-        names = [self.node_file, self.edge_file, self.connection_file]
+        names = [self.node_file, self.edge_file, self.connection_file, self.netgenerate_config]
         return [root / self.folder / n for n in names if n]
+
+    def build_command(self, root: Path, output: Path) -> list[str]:
+        folder = root / self.folder
+        if self.netgenerate_config:
+            cfg = str(folder / self.netgenerate_config)
+            return [binary("netgenerate"), "-c", cfg, "--output-file", str(output)]
+        cmd = [
+            binary("netconvert"),
+            "--node-files",
+            str(folder / self.node_file),
+            "--edge-files",
+            str(folder / self.edge_file),
+        ]
+        if self.connection_file:
+            cmd += ["--connection-files", str(folder / self.connection_file)]
+        return [*cmd, *NETCONVERT_OPTIONS, "--output-file", str(output)]
 
 
 BUNDLED: dict[str, NetworkSource] = {
@@ -83,6 +101,15 @@ BUNDLED: dict[str, NetworkSource] = {
             "merge.con.xml",
             "highway on-ramp: 2-lane main road + 1-lane ramp zipping at junction Z",
         ),
+        NetworkSource(
+            "city-grid",
+            "city-grid",
+            "",
+            "",
+            None,
+            "10 x 10 right_before_left grid, 120 m blocks, 100 m entry arms (netgenerate)",
+            netgenerate_config="city-grid.netgcfg",
+        ),
     )
 }
 
@@ -126,21 +153,12 @@ def build_network(name: str, out_dir: Path | None = None) -> Path:
     root = package_data_dir("networks")
     with tempfile.TemporaryDirectory(dir=target_dir, prefix=".build-") as tmp:
         tmp_net = Path(tmp) / target.name
-        cmd = [
-            binary("netconvert"),
-            "--node-files",
-            str(root / source.folder / source.node_file),
-            "--edge-files",
-            str(root / source.folder / source.edge_file),
-        ]
-        if source.connection_file:
-            cmd += ["--connection-files", str(root / source.folder / source.connection_file)]
-        cmd += [*NETCONVERT_OPTIONS, "--output-file", str(tmp_net)]
+        cmd = source.build_command(root, tmp_net)
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0 or not tmp_net.exists():
             detail = (proc.stderr or proc.stdout).strip().splitlines()
             raise RuntimeError(
-                f"netconvert failed for {name}: {detail[0] if detail else proc.returncode}"
+                f"{Path(cmd[0]).name} failed for {name}: {detail[0] if detail else proc.returncode}"
             )
         os.replace(tmp_net, target)
     return target
