@@ -223,12 +223,14 @@ def test_a_refused_hold_makes_an_uncontrolled_arrival_that_blocks_its_foes():
     from gameplan_sumo.model.commands import CommandRefused
 
     ctl = controller(bidder=FixedBids({"b": 9.0}))
-    cmds = ctl.decide(snap(0, [("a", "N2C_0", 97, 12)]))  # too close to brake, as SUMO says
+    # x crosses W->E, so a (N->S) is held; SUMO refuses a's hold: too close to brake
+    cmds = ctl.decide(snap(0, [("a", "N2C_0", 97, 12), ("x", ":C_1_0", 1, 5)]))
     hold = next(c for c in cmds if isinstance(c, HoldAtStopLine) and c.vehicle == "a")
     ctl.note_refused([CommandRefused(hold, "too close to brake")], 0.0)
     assert ctl.unheld_arrivals == 1 and "a" not in ctl.held_agents("C")
     # b (W->E) conflicts with a's N->S movement: it waits while a approaches and crosses
     cmds = ctl.decide(snap(1, [("a", "N2C_0", 99, 10), ("b", "W2C_0", 99, 0)]))
+    assert "a" not in released(cmds), "nothing to release: a goes anyway"
     cmds += ctl.decide(snap(2, [("a", ":C_0_0", 2, 10), ("b", "W2C_0", 99, 0)]))
     assert "b" not in released(cmds)
     assert "b" in released(ctl.decide(snap(3, [("b", "W2C_0", 99, 0)]))), "a has left"
