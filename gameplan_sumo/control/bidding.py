@@ -79,7 +79,7 @@ class RandomBids:
     _bid: dict[str, float] = field(default_factory=dict)
 
     def observe(self, snap):
-        pass
+        _forget_absent(self._bid, snap)
 
     def bids(self, junction, agents, queued, zone_entry_s, now_s):
         return {a: self._bid.setdefault(a, float(self.rng.random())) for a in agents}
@@ -103,7 +103,8 @@ class EconomicBids:
     paid: dict[str, float] = field(default_factory=dict)
 
     def observe(self, snap):
-        pass
+        _forget_absent(self.wallets, snap)
+        _forget_absent(self.paid, snap)
 
     def _own(self, vehicle: str) -> float:
         if vehicle not in self.wallets:
@@ -124,3 +125,12 @@ class EconomicBids:
         pay = min(float(result.payments[turn]), self.wallets.get(vehicle, 0.0))
         self.wallets[vehicle] = self.wallets.get(vehicle, 0.0) - pay
         self.paid[vehicle] = self.paid.get(vehicle, 0.0) + pay
+
+
+def _forget_absent(per_vehicle: dict[str, float], snap: Snapshot) -> None:
+    """Drop vehicles that left the network once they outnumber the ones in it (bounded memory
+    for long runs and services; a vehicle never comes back)."""
+    if len(per_vehicle) > 2 * len(snap) + 64:
+        present = set(snap.ids)
+        for v in [v for v in per_vehicle if v not in present]:
+            del per_vehicle[v]
