@@ -34,7 +34,7 @@ def sim(request, tmp_path):
         load_scenario("intersection", ["duration_s=120", "drivers.aggressive_share=0"])
     )
     backend = make_backend(request.param)
-    backend.start(["--configuration-file", str(write_inputs(prep, tmp_path).resolve())])
+    backend.start(write_inputs(prep, tmp_path))
     yield backend
     backend.close()
 

@@ -8,6 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
+from gameplan_sumo.sumo.networks import BUNDLED
 
 from .conftest import SCENARIOS
 
@@ -88,7 +89,7 @@ def test_flow_on_an_edge_that_is_no_approach(tmp_path):
 
 def test_bad_sumo_option_is_a_clear_message(tmp_path):
     line = _bad(tmp_path, SCENARIOS / "merge.yaml", "--set", "sumo.options.no-such-option=1")
-    assert "SUMO rejected the options" in line and "no-such-option" in line
+    assert line.startswith("error: sumo.options.no-such-option: SUMO rejects")
 
 
 def test_user_network_path_relative_to_the_scenario(tmp_path, scenario_file):
@@ -104,4 +105,4 @@ def test_networks_list_and_build_all(tmp_path):
     assert "roundabout" in invoke("networks", "list").output
     result = invoke("networks", "build", "--out", tmp_path)
     assert result.exit_code == 0
-    assert len(list(tmp_path.glob("*.net.xml"))) == 5
+    assert len(list(tmp_path.glob("*.net.xml"))) == len(BUNDLED)

@@ -113,4 +113,4 @@ def test_accuracy_table_and_files(tmp_path):
 
 def test_report_without_runs_is_a_clear_error(tmp_path):
     result = CliRunner().invoke(main, ["report", str(tmp_path)])
-    assert result.exit_code == 2 and "no runs.parquet" in result.output
+    assert result.exit_code == 2 and "neither a sweep (runs.parquet)" in result.output

@@ -52,7 +52,9 @@ def test_short_run_per_network(simulate, name):
         "tripinfo.xml",
         "collisions.xml",
         "statistics.xml",
-        "run.sumocfg",
+        "replay-native-rules.sumocfg",
+        "ssm.xml",
+        "conflicts.parquet",
         "vehicles.parquet",
     ):
         assert (out / f).exists(), f

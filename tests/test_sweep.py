@@ -12,6 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
+from gameplan_sumo.config import load_scenario
 from gameplan_sumo.config.sweep_file import load_sweep, run_key
 from gameplan_sumo.model.errors import ScenarioError
 from gameplan_sumo.study.pool import local_executor
@@ -55,7 +56,8 @@ seeds: [3, 4]
     assert len(sw.runs) == 10 and {r.seed for r in sw.runs} == {3, 4}
     assert len({r.key for r in sw.runs}) == 10
     again = load_sweep(sweep_file(tmp_path, "axes: {strategy: [fifo]}\nseeds: [3]\n", "b.yaml"))
-    assert again.runs[0].key == run_key(again.base, {"strategy": "fifo"}, 3)
+    scenario = load_scenario(again.base, ['strategy="fifo"', "seed=3"])
+    assert again.runs[0].key == run_key(scenario)
 
 
 @pytest.mark.parametrize(
@@ -108,12 +110,19 @@ def test_resume_reruns_only_what_is_missing(tmp_path):
 
 @pytest.mark.sumo
 def test_a_failing_run_is_recorded_and_the_sweep_goes_on(tmp_path):
+    """SUMO's options are fine, but one run's extra route file names an edge that is not
+    there: SUMO fails on loading it, the run is recorded as failed, the other one runs."""
+    (tmp_path / "ok.rou.xml").write_text("<routes/>\n")
+    (tmp_path / "broken.rou.xml").write_text(
+        '<routes><vehicle id="x" depart="0"><route edges="nowhere"/></vehicle></routes>\n'
+    )
+    ok, broken = tmp_path / "ok.rou.xml", tmp_path / "broken.rou.xml"
     sw = load_sweep(
         sweep_file(
             tmp_path,
-            """set: {duration_s: 60, drain_s: 60}
+            f"""set: {{duration_s: 60, drain_s: 60}}
 axes:
-  sumo.options.step-length: ["0.5", "not-a-number"]
+  sumo.options.route-files: ["{ok}", "{broken}"]
 """,
         )
     )
@@ -124,7 +133,7 @@ axes:
     table = pd.read_parquet(tmp_path / "o" / "runs.parquet")
     assert sorted(table["status"]) == ["done", "failed"]
     bad = table[table["status"] == "failed"].iloc[0]
-    assert "SumoStartError" in bad["error"] and "not-a-number" in bad["error"]
+    assert "SumoStartError" in bad["error"] and "nowhere" in bad["error"]
     assert "error" in json.loads((tmp_path / "o" / "runs" / bad["key"] / "error.json").read_text())
     assert len(sw.runs) == 2
 

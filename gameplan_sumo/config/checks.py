@@ -10,6 +10,12 @@ from ..model.errors import ScenarioError
 from .schema import SCHEMA_VERSION, Scenario
 from .units import parse_speed
 
+#: Upper bounds that keep a typo from becoming a run that never ends.
+MAX_SEED = 2**31 - 1
+MAX_DURATION_S = 7 * 86400.0
+MAX_VEH_PER_HOUR = 20000.0
+MAX_EPISODE_VEHICLES = 1000
+
 
 def check_values(s: Scenario) -> None:
     """Range and consistency checks; each error starts with the dotted key."""
@@ -33,8 +39,11 @@ def check_values(s: Scenario) -> None:
         s.junctions == "auto" or len(s.junctions) > 0, "junctions", "give at least one id, or auto"
     )
     need(s.seed >= 0, "seed", f"must be >= 0, got {s.seed}")
+    need(s.seed <= MAX_SEED, "seed", f"must be <= {MAX_SEED} (SUMO's seed is a 32-bit int)")
     need(s.duration_s > 0, "duration_s", f"must be > 0, got {s.duration_s}")
+    need(s.duration_s <= MAX_DURATION_S, "duration_s", f"must be <= {MAX_DURATION_S:g} s (a week)")
     need(s.drain_s >= 0, "drain_s", f"must be >= 0, got {s.drain_s}")
+    need(s.drain_s <= MAX_DURATION_S, "drain_s", f"must be <= {MAX_DURATION_S:g} s (a week)")
     need(0 < s.step_length_s <= 1.0, "step_length_s", f"must be in (0, 1] s, got {s.step_length_s}")
     if s.speed_limit is not None:
         try:
@@ -46,12 +55,23 @@ def check_values(s: Scenario) -> None:
     for edge, rate in rates.items():
         key = f"demand.veh_per_hour.{edge}" if edge else "demand.veh_per_hour"
         need(rate >= 0, key, f"flows must be >= 0 veh/h, got {rate}")
+        need(rate <= MAX_VEH_PER_HOUR, key, f"must be <= {MAX_VEH_PER_HOUR} veh/h per approach")
     need(
         d.episode_vehicles >= 1,
         "demand.episode_vehicles",
         f"must be >= 1, got {d.episode_vehicles}",
     )
+    need(
+        d.episode_vehicles <= MAX_EPISODE_VEHICLES,
+        "demand.episode_vehicles",
+        f"must be <= {MAX_EPISODE_VEHICLES}",
+    )
     need(d.episode_count >= 1, "demand.episode_count", f"must be >= 1, got {d.episode_count}")
+    need(
+        d.episode_count * d.episode_interval_s <= MAX_DURATION_S,
+        "demand.episode_count",
+        f"episodes must fit in a week ({MAX_DURATION_S:g} s)",
+    )
     need(d.episode_interval_s > 0, "demand.episode_interval_s", "must be > 0")
     need(d.episode_jitter_s >= 0, "demand.episode_jitter_s", "must be >= 0")
     share = s.drivers.aggressive_share

@@ -8,6 +8,7 @@ overrides and returns a frozen :class:`~gameplan_sumo.config.schema.Scenario`, o
 from __future__ import annotations
 
 import dataclasses
+import math
 import types
 import typing
 from pathlib import Path
@@ -19,16 +20,17 @@ from ..model.errors import ScenarioError
 from .bundled import resolve_scenario
 from .checks import check_values
 from .schema import Scenario
+from .yaml_strict import StrictLoader, load_yaml, load_yaml_value, read_text_file
+
+#: Keys the loader fills in itself; never offered to (or accepted from) a user.
+INTERNAL_KEYS = frozenset({"base_dir"})
 
 
 def load_scenario(scenario: str | Path, overrides: typing.Sequence[str] = ()) -> Scenario:
     """Read a scenario (a file, or the name of a bundled one), apply ``key=value``
     overrides, validate, and return it."""
     path = resolve_scenario(scenario)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
+    text = read_text_file(path, "scenario file")
     return scenario_from_text(text, overrides, source=path)
 
 
@@ -36,15 +38,12 @@ def scenario_from_text(
     text: str, overrides: typing.Sequence[str] = (), source: Path | None = None
 ) -> Scenario:
     where = f"{source}: " if source else ""
-    try:
-        raw = yaml.safe_load(text)
-        lines = _key_lines(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" (line {mark.line + 1})" if mark else ""
-        raise ScenarioError(f"{where}not valid YAML{at}: {getattr(exc, 'problem', exc)}") from None
+    raw = load_yaml(text, where)
+    lines = _key_lines(text)
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}a scenario must be a mapping of keys to values")
+    for key in INTERNAL_KEYS & set(raw):
+        raise ScenarioError(f"{where}{key}: unknown key (set by the loader, not in a file)")
     raw.setdefault("name", source.stem if source else "scenario")
     for item in overrides:
         _apply_override(raw, item)
@@ -70,12 +69,22 @@ def _apply_override(raw: dict, item: str) -> None:
     key = key.strip()
     if not sep or not key:
         raise ScenarioError(f"--set {item!r}: expected key=value")
-    try:
-        value = yaml.safe_load(text) if text.strip() else ""
-    except yaml.YAMLError:
-        value = text
+    value = load_yaml_value(text)
+    set_dotted(raw, key, value)
+
+
+#: Sections whose keys may themselves contain dots (SUMO option names).
+OPAQUE_SECTIONS = ("sumo.options",)
+
+
+def set_dotted(raw: dict, key: str, value: Any) -> None:
+    """``raw[a][b][c] = value`` for ``key`` ``a.b.c`` (a SUMO option name after
+    ``sumo.options.`` stays one key: ``sumo.options.collision.action``)."""
     node = raw
     parts = key.split(".")
+    for section in OPAQUE_SECTIONS:
+        if key.startswith(section + "."):
+            parts = [*section.split("."), key[len(section) + 1 :]]
     for part in parts[:-1]:
         child = node.get(part)
         if child is None:
@@ -99,7 +108,7 @@ def _key_lines(text: str) -> dict[str, int]:
                 lines[key] = key_node.start_mark.line + 1
                 walk(value_node, key)
 
-    walk(yaml.compose(text, Loader=yaml.SafeLoader), "")
+    walk(yaml.compose(text, Loader=StrictLoader), "")
     return lines
 
 
@@ -114,7 +123,8 @@ def _build(cls: type, data: Any, prefix: str) -> Any:
     unknown = sorted(set(map(str, data)) - set(fields))
     if unknown:
         key = f"{prefix}{unknown[0]}"
-        raise ScenarioError(f"{key}: unknown key (known here: {', '.join(sorted(fields))})")
+        known = sorted(set(fields) - INTERNAL_KEYS)
+        raise ScenarioError(f"{key}: unknown key (known here: {', '.join(known)})")
     kwargs = {}
     for name, f in fields.items():
         key = f"{prefix}{name}"
@@ -132,8 +142,10 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
     if dataclasses.is_dataclass(hint):
         return _build(hint, value, f"{key}.")
     if origin in (Union, types.UnionType):
+        # a value of exactly one of the types stays that type (2 stays an int, not 2.0)
+        exact = [a for a in args if a in (bool, int, float, str) and type(value) is a]
         errors = []
-        for option in args:
+        for option in [*exact, *(a for a in args if a not in exact)]:
             try:
                 return _convert(value, option, key)
             except ScenarioError as exc:
@@ -165,6 +177,8 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
         raise ScenarioError(f"{key}: expected an integer, got {value!r}")
     if hint is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if not math.isfinite(value):
+                raise ScenarioError(f"{key}: must be a finite number, got {value!r}")
             return float(value)
         raise ScenarioError(f"{key}: expected a number, got {value!r}")
     if hint is str:

@@ -16,7 +16,9 @@ A sweep file (YAML, ``schema_version: 1``)::
       - {name: speed, set: {speed_limit: 45mph}}
       - {name: ring, base: roundabout, seeds: 30}   # and its own base scenario and seeds
 
-Each run has a stable key (a hash of its overrides and seed), which names its folder.
+Each run has a stable key, which names its folder: by default a hash of the fully resolved
+scenario (every default, override and the seed) and the package version; the study layer
+adds the network file's content (``gameplan_sumo.study.sweep.load_checked_sweep``).
 """
 
 from __future__ import annotations
@@ -24,16 +26,20 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from .. import __version__
 from ..model.errors import ScenarioError
 from .bundled import resolve_scenario
 from .loading import load_scenario
+from .schema import Scenario
+from .yaml_strict import load_yaml, read_text_file
+
+#: A run's key from its resolved scenario and block.
+KeyFunction = Callable[[Scenario, str], str]
 
 SWEEP_SCHEMA_VERSION = 1
 SWEEP_KEYS = {"schema_version", "name", "base", "set", "axes", "zip", "exclude", "seeds", "blocks"}
@@ -63,23 +69,22 @@ class Sweep:
     axes: list[str] = field(default_factory=list)
 
 
-def run_key(base: str, params: dict[str, Any], seed: int, block: str = "") -> str:
-    """Stable id of a run: the same parameters and seed always give the same key."""
-    doc = {"base": Path(base).name, "params": params, "seed": seed}
-    if block:
-        doc["block"] = block
-    text = json.dumps(doc, sort_keys=True)
+def run_key(scenario: Scenario, block: str = "", extra: str = "") -> str:
+    """Stable id of a run: the resolved scenario (its name aside), the block, the package
+    version and ``extra`` (e.g. the network's content digest)."""
+    data = scenario.to_dict()
+    data.pop("name", None)
+    doc = {"scenario": data, "block": block, "version": __version__, "extra": extra}
+    text = json.dumps(doc, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-def load_sweep(path: str | Path) -> Sweep:
-    """Read and expand a sweep file; every expanded scenario is validated (ScenarioError
-    naming the key) before anything runs."""
+def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
+    """Read and expand a sweep file; every expanded scenario is loaded and checked
+    (ScenarioError naming the run and key) before anything runs, and repeated axes, values,
+    seeds or runs are errors."""
     path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise ScenarioError(f"{path}: cannot read sweep file ({exc})") from None
+    raw = load_yaml(read_text_file(path, "sweep file"), f"{path}: ")
     where = f"{path}: "
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}a sweep must be a mapping")
@@ -126,17 +131,26 @@ def load_sweep(path: str | Path) -> Sweep:
         for combo in combos:
             params = {**merged["set"], **combo}
             for seed in block_seeds:
-                key = run_key(block_base, params, seed, name)
-                spec = RunSpec(key, block_base, params, seed, name)
+                spec = RunSpec("", block_base, params, seed, name)
+                label = f"run {name + ': ' if name else ''}{_describe(combo)} seed {seed}"
                 try:
-                    load_scenario(block_base, spec.overrides())
+                    scenario = load_scenario(block_base, spec.overrides())
                 except ScenarioError as exc:
-                    label = f"{name}: " if name else ""
-                    raise ScenarioError(
-                        f"{where}run {label}{_describe(combo)} seed {seed}: {exc}"
-                    ) from None
-                runs.append(spec)
-    return Sweep(str(raw.get("name") or path.stem), base, runs, all_axes)
+                    raise ScenarioError(f"{where}{label}: {exc}") from None
+                runs.append(
+                    (label, RunSpec(key_of(scenario, name), block_base, params, seed, name))
+                )
+    return Sweep(str(raw.get("name") or path.stem), base, _unique(runs, where), all_axes)
+
+
+def _unique(runs: list[tuple[str, RunSpec]], where: str) -> list[RunSpec]:
+    """The runs, refusing two that are the same run (they would race in one folder)."""
+    seen: dict[str, str] = {}
+    for label, spec in runs:
+        if spec.key in seen:
+            raise ScenarioError(f"{where}{label}: the same run as {seen[spec.key]}")
+        seen[spec.key] = label
+    return [spec for _, spec in runs]
 
 
 def _seeds(value: Any, where: str) -> list[int]:
@@ -144,6 +158,9 @@ def _seeds(value: Any, where: str) -> list[int]:
     if isinstance(value, int) and not isinstance(value, bool) and value >= 1:
         return list(range(1, value + 1))
     if isinstance(value, list) and value and all(isinstance(s, int) for s in value):
+        repeated = sorted({s for s in value if value.count(s) > 1})
+        if repeated:
+            raise ScenarioError(f"{where}: seed {repeated[0]} given twice")
         return list(value)
     raise ScenarioError(f"{where}: a count >= 1 or a list of integers")
 
@@ -154,6 +171,10 @@ def _grid(spec: dict[str, Any], where: str) -> list[dict[str, Any]]:
     for name, values in axes.items():
         if not isinstance(values, list) or not values:
             raise ScenarioError(f"{where}axes.{name}: give a non-empty list of values")
+        texts = [json.dumps(v, sort_keys=True) for v in values]
+        repeated = [v for v, t in zip(values, texts, strict=True) if texts.count(t) > 1]
+        if repeated:
+            raise ScenarioError(f"{where}axes.{name}: value {repeated[0]!r} given twice")
     zips = spec["zip"]
     if not all(isinstance(z, list) for z in zips):
         raise ScenarioError(f"{where}zip: give a list of lists of axis names")

@@ -16,35 +16,50 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-#: Inputs a run writes for SUMO.
+#: Inputs a run writes for SUMO (the network and any extra route files are copied in too).
 ROUTES = "routes.rou.xml"
 ADDITIONAL = "edgedata.add.xml"
-CONFIG = "run.sumocfg"
+#: SUMO's own rules on the same inputs, every output prefixed ``native-rules.``.
+REPLAY_CONFIG = "replay-native-rules.sumocfg"
+REPLAY_PREFIX = "native-rules."
+#: The run's own options, for a sumo-gui that ``--attach`` connects to.
+ATTACH_CONFIG = "attach.sumocfg"
+#: The network alone, for ``fcdReplay.py`` to draw the recorded trajectories on.
+WATCH_CONFIG = "watch-fcd.sumocfg"
 #: SUMO's own outputs (the source of truth).
 TRIPINFO = "tripinfo.xml"
 COLLISIONS = "collisions.xml"
 STATISTICS = "statistics.xml"
 EDGEDATA = "edgedata.xml"
+SSM = "ssm.xml"
+FCD = "fcd.xml"
 SUMO_LOG = "sumo.log"
 #: SUMO also prints every warning to the console (stderr); during a run that goes here.
 CONSOLE_LOG = "sumo.console.log"
 #: Our results.
 VEHICLES = "vehicles.parquet"
 AUCTIONS = "auctions.parquet"
+CONFLICTS = "conflicts.parquet"
 SUMMARY = "summary.json"
 ERROR = "error.json"
 RUN_FILES = (
     ROUTES,
     ADDITIONAL,
-    CONFIG,
+    REPLAY_PREFIX + ADDITIONAL,
+    REPLAY_CONFIG,
+    ATTACH_CONFIG,
+    WATCH_CONFIG,
     TRIPINFO,
     COLLISIONS,
     STATISTICS,
     EDGEDATA,
+    SSM,
+    FCD,
     SUMO_LOG,
     CONSOLE_LOG,
     VEHICLES,
     AUCTIONS,
+    CONFLICTS,
     SUMMARY,
     ERROR,
 )

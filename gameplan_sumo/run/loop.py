@@ -28,7 +28,7 @@ from ..drivers.reactions import Drivers
 from ..model.agents import ActiveAgentIndex
 from ..model.commands import CommandRefused
 from ..model.snapshot import Snapshot
-from ..sumo.backend import Backend, make_backend
+from ..sumo.backend import Backend, SumoStartError, make_backend
 from ..sumo.binaries import sumo_version
 from ..sumo.outputs import (
     junction_crossings,
@@ -38,13 +38,17 @@ from ..sumo.outputs import (
     read_tripinfo,
     unique_pairs,
 )
+from .attach import attach_backend, wait_for_outputs
 from .files import (
+    ATTACH_CONFIG,
     AUCTIONS,
     COLLISIONS,
+    CONFLICTS,
     CONSOLE_LOG,
     EDGEDATA,
     ERROR,
     RUN_FILES,
+    SSM,
     STATISTICS,
     SUMMARY,
     SUMO_LOG,
@@ -54,8 +58,10 @@ from .files import (
     write_json,
     write_parquet,
 )
+from .identity import scenario_digest
 from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
+from .ssm import read_conflicts, safety_figures
 from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000
 
 ProgressCallback = Callable[[float, float], None]
@@ -63,6 +69,10 @@ ProgressCallback = Callable[[float, float], None]
 #: The default builds the registered strategy in process; the decision service's client
 #: builds one that asks a remote service instead.
 ControllerFactory = Callable[[str, StrategyContext], Controller | None]
+
+
+class SumoRunError(RuntimeError):
+    """SUMO reported an error in its log while running (the message quotes it)."""
 
 
 def in_process_controller(strategy: str, context: StrategyContext) -> Controller | None:
@@ -85,30 +95,45 @@ def run(
     on_ready: Callable[[Path], None] | None = None,
     observers: Sequence[Observer] = (),
     make_controller: ControllerFactory = in_process_controller,
+    attach_timeout_s: float = 60.0,
+    on_wait: Callable[[float], None] | None = None,
 ) -> RunSummary:
     """Simulate ``prep`` and write its results into ``out_dir``; return the summary.
 
     ``progress(sim_time_s, end_s)`` is called now and then; ``on_ready(config_path)`` once
-    the inputs are written (with ``attach_port``: the moment to start sumo-gui on them);
-    each of ``observers`` sees every step's snapshot; ``make_controller`` builds the
-    controller (default: the scenario's strategy, in this process).
+    the inputs are written (with ``attach_port``: the absolute path of ``attach.sumocfg``,
+    the moment to start sumo-gui on it; then ``on_wait(seconds_left)`` about once a second
+    until SUMO answers, for ``attach_timeout_s`` at most); each of ``observers`` sees every
+    step's snapshot; ``make_controller`` builds the controller (default: the scenario's
+    strategy, in this process). Raises SumoRunError if SUMO logs an error.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     for name in RUN_FILES:  # stale results of an earlier run in the same folder
         (out_dir / name).unlink(missing_ok=True)
-    config = write_inputs(prep, out_dir)
+    args = write_inputs(prep, out_dir, attach=attach_port is not None)
     if on_ready is not None:
-        on_ready(config)
+        on_ready((out_dir / ATTACH_CONFIG).resolve() if attach_port is not None else out_dir)
     started = time.perf_counter()
-    sim = make_backend(backend, attach_port)
     try:
+        if attach_port is not None:
+            if backend != "traci":
+                raise SumoStartError("--attach needs --backend traci")
+            sim = attach_backend(attach_port, attach_timeout_s, on_wait)
+        else:
+            sim = make_backend(backend)
         try:
             with _console_to(out_dir / CONSOLE_LOG):
-                sim.start(["--configuration-file", str(config.resolve())], gui=gui)
+                if attach_port is None:
+                    sim.start(args, gui=gui)
                 state = _simulate(prep, sim, progress, observers, make_controller)
         finally:
             sim.close()  # also flushes SUMO's output files
+        if attach_port is not None:
+            wait_for_outputs(
+                out_dir / f for f in (TRIPINFO, STATISTICS, SSM) if f != SSM or prep.ssm
+            )
+        _raise_logged_errors(out_dir / SUMO_LOG)
         summary = _summarise(prep, out_dir, backend, state, time.perf_counter() - started)
     except BaseException as exc:
         write_json(
@@ -118,6 +143,17 @@ def run(
         raise
     write_json(out_dir / SUMMARY, summary.to_dict())
     return summary
+
+
+def _raise_logged_errors(log: Path) -> None:
+    """SUMO logs some errors and carries on (e.g. an unknown collision action falls back to
+    the default): a run whose log has an error line has not run as asked."""
+    errors = [ln.strip() for ln in log_tail(log, 10_000) if ln.startswith("Error")]
+    if errors:
+        raise SumoRunError(
+            f"SUMO reported: {errors[0]}"
+            + (f" (+{len(errors) - 1} more)" if len(errors) > 1 else "")
+        )
 
 
 @contextlib.contextmanager
@@ -262,10 +298,15 @@ def _summarise(
         )
     departed = int(vehicles["departed"].sum())
     arrived = int(vehicles["arrived"].sum())
+    safety = None
+    if prep.ssm:
+        conflicts = read_conflicts(out_dir / SSM)
+        write_parquet(out_dir / CONFLICTS, conflicts)
+        safety = safety_figures(conflicts, departed)
     return RunSummary(
         scenario=s.name,
         network=s.network,
-        net_file=str(prep.net_path),
+        net_file=prep.net_path.name,
         junctions=sorted(prep.network.junctions),
         strategy=s.strategy,
         seed=s.seed,
@@ -302,4 +343,6 @@ def _summarise(
         if s.demand.mode == "episode"
         else None,
         control=control,
+        safety=safety,
+        scenario_digest=scenario_digest(s, prep.net_path),
     )

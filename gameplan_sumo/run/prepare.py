@@ -7,51 +7,67 @@ is written into the result folder.
 
 from __future__ import annotations
 
-import subprocess
+import os
+import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..config.schema import Scenario
 from ..drivers.demand import PlannedVehicle, plan_vehicles
+from ..model.errors import ScenarioError
 from ..model.network import NetworkModel
-from ..sumo.backend import SumoStartError
-from ..sumo.binaries import binary
 from ..sumo.netread import load_network_model
-from ..sumo.networks import resolve_network
+from ..sumo.networks import cache_dir, resolve_network
 from ..sumo.routes import write_routes
 from .files import (
     ADDITIONAL,
-    COLLISIONS,
-    CONFIG,
-    EDGEDATA,
+    ATTACH_CONFIG,
+    REPLAY_CONFIG,
+    REPLAY_PREFIX,
     ROUTES,
-    STATISTICS,
-    SUMO_LOG,
-    TRIPINFO,
+    WATCH_CONFIG,
     write_atomic,
     write_text,
+)
+from .options import (
+    APPENDED,
+    SSM_OPTIONS,
+    absolute,
+    check_options,
+    outputs,
+    replay_additional_text,
+    replay_options,
+    save_config,
+    watch_options,
 )
 
 
 @dataclass(frozen=True)
 class PreparedRun:
-    """A checked scenario with its network, junctions and planned vehicles."""
+    """A checked scenario with its network, junctions and planned vehicles, and what the
+    run records besides the essentials: SUMO's surrogate safety measures (``ssm``),
+    trajectories for replay (``fcd``)."""
 
     scenario: Scenario
     net_path: Path
     network: NetworkModel
     vehicles: list[PlannedVehicle]
+    ssm: bool = True
+    fcd: bool = False
+    allow_option_override: bool = False
+    #: Extra route / additional files a scenario's ``sumo.options`` names (copied in).
+    extra_files: tuple[Path, ...] = ()
 
     @property
     def end_s(self) -> float:
         return self.scenario.duration_s + self.scenario.drain_s
 
-    def sumo_options(self) -> dict[str, str]:
-        """Every SUMO option of the run; output files are relative to the run folder."""
+    def our_options(self) -> dict[str, str]:
+        """The options every run sets, file names relative to the run folder."""
         s = self.scenario
         options = {
-            "net-file": str(self.net_path),
+            "net-file": self.net_path.name,
             "route-files": ROUTES,
             "additional-files": ADDITIONAL,
             "begin": "0",
@@ -61,55 +77,125 @@ class PreparedRun:
             "collision.check-junctions": "true",
             "collision.action": "warn",
             "collision.mingap-factor": "0",
-            "collision-output": COLLISIONS,
-            "tripinfo-output": TRIPINFO,
             "tripinfo-output.write-unfinished": "true",
-            "statistic-output": STATISTICS,
             "time-to-teleport": "-1",
-            "log": SUMO_LOG,
             "no-step-log": "true",
+            **outputs(ssm=self.ssm, fcd=self.fcd),
         }
-        for key, value in s.sumo.options.items():
-            options[key] = str(value).lower() if isinstance(value, bool) else str(value)
+        if self.ssm:
+            options.update(SSM_OPTIONS)
         return options
 
+    def user_options(self) -> dict[str, str]:
+        """The scenario's ``sumo.options`` as SUMO strings, extra files by their copied name."""
+        out = {}
+        for key, value in self.scenario.sumo.options.items():
+            text = str(value).lower() if isinstance(value, bool) else str(value)
+            if key in APPENDED:
+                text = ",".join(Path(p).name for p in _extra_names(text))
+                if not text:
+                    continue
+            out[key] = text
+        return out
 
-def prepare_run(scenario: Scenario) -> PreparedRun:
+    def sumo_options(self) -> dict[str, str]:
+        """Every SUMO option of the run; file names relative to the run folder."""
+        merged = dict(self.our_options())
+        for key, value in self.user_options().items():
+            merged[key] = f"{merged[key]},{value}" if key in APPENDED and key in merged else value
+        return merged
+
+
+def prepare_run(
+    scenario: Scenario,
+    *,
+    ssm: bool = True,
+    fcd: bool = False,
+    allow_option_override: bool = False,
+) -> PreparedRun:
     """Check a scenario against its network (and SUMO's option parser) without simulating.
 
-    Raises ScenarioError (bad scenario or network) or SumoStartError (SUMO rejects an option).
+    Raises ScenarioError (bad scenario, network or protected option) or SumoStartError
+    (SUMO rejects an option; the message names it).
     """
     s = scenario
     net_path = resolve_network(s.network, s.base_dir)
     network = load_network_model(net_path, s.junctions)
-    vehicles = plan_vehicles(s.demand, s.drivers, s.duration_s, network, s.seeds)
-    prep = PreparedRun(s, net_path, network, vehicles)
+    try:
+        vehicles = plan_vehicles(s.demand, s.drivers, s.duration_s, network, s.seeds)
+    except ValueError as exc:
+        if isinstance(exc, ScenarioError):
+            raise
+        raise ScenarioError(f"drivers.aggressive_count: {exc}") from None
+    extra = _extra_files(s)
+    if not vehicles and not any(k == "route-files" for k in s.sumo.options):
+        raise ScenarioError(
+            "demand.veh_per_hour: no vehicle is planned (every flow is 0 veh/h); "
+            "give a flow > 0 or more time (duration_s)"
+        )
+    prep = PreparedRun(s, net_path, network, vehicles, ssm, fcd, allow_option_override, extra)
     with tempfile.TemporaryDirectory(prefix="gameplan-sumo-check-") as tmp:
-        save_sumo_config(prep, Path(tmp))
+        check_options(prep.our_options(), prep.user_options(), Path(tmp), allow_option_override)
     return prep
 
 
-def _option_args(options: dict[str, str]) -> list[str]:
-    return [item for key, value in options.items() for item in (f"--{key}", value)]
+def _extra_files(s: Scenario) -> tuple[Path, ...]:
+    """Route / additional files named in ``sumo.options`` (relative to the scenario's folder)."""
+    found = []
+    for key in APPENDED:
+        value = s.sumo.options.get(key)
+        if value is None:
+            continue
+        for name in _extra_names(str(value)):
+            path = Path(name).expanduser()
+            if not path.is_absolute() and s.base_dir:
+                path = Path(s.base_dir) / path
+            if not path.is_file():
+                raise ScenarioError(f"sumo.options.{key}: no such file {name!r}")
+            found.append(path.resolve())
+    return tuple(found)
 
 
-def save_sumo_config(prep: PreparedRun, folder: Path) -> Path:
-    """Write ``run.sumocfg`` with SUMO itself, which also checks every option."""
-    cmd = [binary("sumo"), *_option_args(prep.sumo_options()), "--save-configuration", CONFIG]
-    proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, check=False)
-    if proc.returncode != 0:
-        lines = [ln.strip() for ln in (proc.stderr + proc.stdout).splitlines() if ln.strip()]
-        errors = [ln for ln in lines if ln.startswith("Error")] or lines or ["unknown error"]
-        raise SumoStartError("SUMO rejected the options: " + " ".join(errors[:2]))
-    return folder / CONFIG
+def _link_or_copy(source: Path, target: Path) -> None:
+    """A hard link to a cached network build (large for a city; never changed in place)
+    where the file system allows, else a copy (always for the user's own files)."""
+    if cache_dir().resolve() in source.resolve().parents:
+        try:
+            os.link(source, target)
+            return
+        except OSError:
+            pass
+    shutil.copyfile(source, target)
 
 
-def write_inputs(prep: PreparedRun, folder: Path) -> Path:
-    """Routes, the edgeData additional and ``run.sumocfg`` into ``folder``; returns the config."""
+def _extra_names(value: str) -> list[str]:
+    """The files of a route-files / additional-files option beyond the run's own ones."""
+    return [n.strip() for n in value.split(",") if n.strip() and n.strip() not in OWN_INPUTS]
+
+
+#: Inputs every run has already; naming them in sumo.options adds nothing.
+OWN_INPUTS = (ROUTES, ADDITIONAL)
+
+
+def write_inputs(prep: PreparedRun, folder: Path, attach: bool = False) -> list[str]:
+    """Copy the network (and extra files) in, write the routes, the edgeData additionals and
+    ``replay-native-rules.sumocfg`` (plus ``attach.sumocfg`` with ``attach``, and
+    ``watch-fcd.sumocfg`` with fcd); return the run's SUMO arguments (absolute paths)."""
+    folder = Path(folder)
+    for source in (prep.net_path, *prep.extra_files):
+        write_atomic(folder / source.name, lambda p, src=source: _link_or_copy(src, p))
     speed_dev = prep.scenario.drivers.speed_dev
     write_atomic(folder / ROUTES, lambda p: write_routes(prep.vehicles, p, speed_dev))
-    write_text(
-        folder / ADDITIONAL,
-        f'<additional>\n    <edgeData id="crossings" file="{EDGEDATA}" excludeEmpty="true"/>\n</additional>\n',
-    )
-    return save_sumo_config(prep, folder)
+    write_text(folder / ADDITIONAL, replay_additional_text())
+    write_text(folder / (REPLAY_PREFIX + ADDITIONAL), replay_additional_text(REPLAY_PREFIX))
+    options = prep.sumo_options()
+    save_config(replay_options(options), folder, REPLAY_CONFIG)
+    if attach:
+        save_config(options, folder, ATTACH_CONFIG)
+    if prep.fcd:
+        save_config(watch_options(options), folder, WATCH_CONFIG)
+    return [
+        item
+        for key, value in absolute(options, folder.resolve()).items()
+        for item in (f"--{key}", value)
+    ]

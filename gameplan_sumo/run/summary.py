@@ -113,6 +113,24 @@ class ControlFigures:
 
 
 @dataclass(frozen=True)
+class SafetyFigures:
+    """Surrogate safety from SUMO's SSM device (``run.ssm``): conflicting vehicle pairs."""
+
+    #: Pairs SUMO logged (TTC < 3 s or PET < 2 s).
+    ssm_conflicts_logged: int
+    #: Pairs whose time to collision fell below 1.5 s.
+    ttc_conflicts: int
+    ttc_conflicts_per_1000_veh: float
+    #: Pairs whose post-encroachment time was below 1 s.
+    pet_conflicts: int
+    pet_conflicts_per_1000_veh: float
+    #: Minimum TTC over the logged pairs: smallest, 5th percentile, median [s].
+    min_ttc_s: float | None
+    min_ttc_p05_s: float | None
+    min_ttc_median_s: float | None
+
+
+@dataclass(frozen=True)
 class RunSummary:
     """Everything ``summary.json`` says about one run. Durations [s], speeds [m/s]."""
 
@@ -152,13 +170,16 @@ class RunSummary:
     trips: TripFigures
     episodes: EpisodeFigures | None = None
     control: ControlFigures | None = None
+    safety: SafetyFigures | None = None
+    #: Hash of the resolved scenario, its network's content and the package version.
+    scenario_digest: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """The flat mapping written to ``summary.json``."""
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name in ("trips", "episodes", "control"):
+            if f.name in ("trips", "episodes", "control", "safety"):
                 if value is not None:
                     out.update(dataclasses.asdict(value))
             elif f.name == "deadlock_events":

@@ -17,13 +17,14 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..run.files import SWEEP_RUNS, write_atomic, write_text
+from ..run.files import SUMMARY, SWEEP_RUNS, write_atomic, write_text
 from .tables import (
     INTERVALS,
     METRIC_BY_KEY,
@@ -47,8 +48,19 @@ class Report:
 
 
 def load_runs(out_dir: Path) -> pd.DataFrame:
+    """The finished runs of a sweep folder, or the one run of a run folder (summary.json)."""
+    if not (out_dir / SWEEP_RUNS).is_file() and (out_dir / SUMMARY).is_file():
+        return one_run_table(out_dir)
     runs = pd.read_parquet(out_dir / SWEEP_RUNS)
     return runs[runs["status"] == "done"].copy()
+
+
+def one_run_table(run_dir: Path) -> pd.DataFrame:
+    """A run folder as a one-row runs table (its strategy as the only parameter)."""
+    summary = json.loads((run_dir / SUMMARY).read_text(encoding="utf-8"))
+    flat = {k: v for k, v in summary.items() if not isinstance(v, (dict, list))}
+    row = {"key": run_dir.name, "block": "", "status": "done", "param.strategy": flat["strategy"]}
+    return pd.DataFrame([{**row, **flat}])
 
 
 def _fmt(value: object) -> str:

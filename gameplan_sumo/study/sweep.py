@@ -21,7 +21,9 @@ import numpy as np
 import pandas as pd
 
 from ..config.loading import load_scenario
-from ..config.sweep_file import RunSpec, Sweep
+from ..config.schema import Scenario
+from ..config.sweep_file import RunSpec, Sweep, load_sweep, run_key
+from ..model.errors import ScenarioError
 from ..run import prepare_run, run
 from ..run.files import (
     AUCTIONS,
@@ -33,7 +35,42 @@ from ..run.files import (
     write_json,
     write_parquet,
 )
+from ..run.identity import file_digest
+from ..sumo.backend import SumoStartError
+from ..sumo.networks import resolve_network
 from .pool import ExecutorFactory
+
+
+def content_key(scenario: Scenario, block: str = "") -> str:
+    """A run's key: its resolved scenario, block and package version (``run_key``) and the
+    content of its network file, so an edited base file or network never reuses results."""
+    net = resolve_network(scenario.network, scenario.base_dir)
+    return run_key(scenario, block, extra=file_digest(net))
+
+
+def check_runs(sweep: Sweep) -> None:
+    """Check each distinct combination of a sweep against its network and SUMO's option
+    parser (``prepare_run``, with its first seed) before anything runs; ScenarioError
+    naming the run otherwise."""
+    checked: set[str] = set()
+    for spec in sweep.runs:
+        combo = json.dumps([spec.base, spec.block, spec.params], sort_keys=True, default=str)
+        if combo in checked:
+            continue
+        checked.add(combo)
+        try:
+            prepare_run(load_scenario(spec.base, spec.overrides()))
+        except (ScenarioError, SumoStartError) as exc:
+            label = f"{spec.block}: " if spec.block else ""
+            described = ", ".join(f"{k}={v}" for k, v in spec.params.items()) or "(base)"
+            raise ScenarioError(f"run {label}{described} seed {spec.seed}: {exc}") from None
+
+
+def load_checked_sweep(path: str | Path) -> Sweep:
+    """A sweep file expanded with content keys and every combination checked up front."""
+    sweep = load_sweep(path, key_of=content_key)
+    check_runs(sweep)
+    return sweep
 
 
 def is_complete(run_dir: Path) -> bool:
@@ -133,6 +170,7 @@ def run_sweep(
             executor.submit(execute_run, spec, str(runs_dir / spec.key)): spec for spec in todo
         }
         todo = []
+        interrupted = False
         try:
             for fut in as_completed(futures):
                 spec = futures[fut]
@@ -151,8 +189,14 @@ def run_sweep(
                 rows[spec.key] = row
                 failed += row["status"] == "failed"
                 report()
+        except KeyboardInterrupt:
+            interrupted = True
+            stop_executor(executor)
+            write_parquet(out_dir / SWEEP_RUNS, _table(rows, sweep))
+            raise SweepInterrupted(len(rows), len(sweep.runs)) from None
         finally:
-            executor.shutdown(wait=True)
+            if not interrupted:
+                executor.shutdown(wait=True)
         todo += [s for s in futures.values() if s.key not in rows and s not in todo]
     table = _table(rows, sweep)
     write_parquet(out_dir / SWEEP_RUNS, table)
@@ -168,6 +212,25 @@ def run_sweep(
 
 #: How often an unfinished sweep saves the runs finished so far [s].
 CHECKPOINT_S = 30.0
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C: pending runs were cancelled, the runs finished so far are in runs.parquet."""
+
+    def __init__(self, finished: int, total: int) -> None:
+        super().__init__(f"interrupted: {finished} of {total} runs finished")
+        self.finished, self.total = finished, total
+
+
+def stop_executor(executor: Any) -> None:
+    """Cancel what has not started and end the workers now (a run in flight is left
+    without its summary.json, so ``--resume`` runs it again)."""
+    processes = list(getattr(executor, "_processes", {}).values() or [])
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5)
 
 
 def _table(rows: dict[str, dict[str, Any]], sweep: Sweep) -> pd.DataFrame:

@@ -1,0 +1,68 @@
+"""Bundled networks (``networks list|build``) and the decision service (``serve``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..model.errors import ScenarioError
+from ..sumo.networks import BUNDLED, build_network
+from .common import fail, main
+
+
+@main.group()
+def networks() -> None:
+    """Bundled networks (plain-XML sources built with netconvert)."""
+
+
+@networks.command("list")
+def networks_list() -> None:
+    """List the bundled networks."""
+    width = max(map(len, BUNDLED))
+    for name, source in BUNDLED.items():
+        click.echo(f"{name:<{width}}  {source.description}")
+
+
+@networks.command("build")
+@click.argument("name", required=False)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("build/networks"),
+    show_default=True,
+)
+def networks_build(name: str | None, out_dir: Path) -> None:
+    """Build NAME (or every bundled network) into a folder for netedit / sumo-gui."""
+    names = [name] if name else list(BUNDLED)
+    for n in names:
+        try:
+            click.echo(str(build_network(n, out_dir)))
+        except ScenarioError as exc:
+            fail(str(exc))
+
+
+@main.command()
+@click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind.")
+@click.option("--port", type=click.IntRange(0, 65535), default=8080, show_default=True)
+@click.option(
+    "--config",
+    "config_file",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="YAML/JSON limits (README: Decision service).",
+)
+@click.option(
+    "--token-file",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Require this bearer token (needed to bind beyond loopback).",
+)
+def serve(host: str, port: int, config_file: Path | None, token_file: Path | None) -> None:
+    """Run the decision service (HTTP/JSON, OpenAPI at /openapi.json) until interrupted."""
+    from ..service.server import serve as serve_forever
+    from ..sumo.netread import load_network_model
+
+    try:
+        serve_forever(host, port, config_file, token_file, reader=load_network_model)
+    except ScenarioError as exc:
+        fail(str(exc))

@@ -1,0 +1,234 @@
+"""Many runs: ``compare``, ``sweep``, ``report``, ``profile-eval``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from ..config.bundled import resolve_scenario
+from ..model.errors import ScenarioError
+from ..run.files import SUMMARY, SWEEP_RUNS
+from ..study.compare import DEFAULT_SEEDS, DEFAULT_STRATEGIES, compare_sweep, run_compare
+from ..study.profile_eval import evaluate
+from ..study.report import write_report
+from ..study.sweep import SweepInterrupted, load_checked_sweep, run_sweep
+from ..sumo.backend import SumoStartError
+from .common import (
+    EXIT_INTERRUPTED,
+    EXIT_RUN_FAILED,
+    check_writable,
+    executor,
+    fail,
+    load,
+    main,
+    progress_bar,
+    set_option,
+)
+
+
+def _sweep_progress(bar):
+    def progress(done: int, failed: int, total: int) -> None:
+        bar.update(done - bar.n)
+        bar.set_postfix(failed=failed, left=total - done)
+
+    return progress
+
+
+def _interrupted(exc: SweepInterrupted, out_dir: Path) -> None:
+    fail(f"{exc}; {out_dir / SWEEP_RUNS} has them, --resume runs the rest", EXIT_INTERRUPTED)
+
+
+@main.command()
+@click.argument("scenario")
+@click.option(
+    "--strategies",
+    default=",".join(DEFAULT_STRATEGIES),
+    show_default=True,
+    help="Comma-separated; the first is the baseline (sumo: SUMO's own right of way).",
+)
+@click.option("--baseline", help="Compare against this strategy [default: the first].")
+@click.option(
+    "--seeds",
+    type=click.IntRange(min=1),
+    default=DEFAULT_SEEDS,
+    show_default=True,
+    help="Seeds 1..N, the same for every strategy.",
+)
+@set_option
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(path_type=Path),
+    help="Folder [default: results/compare/<scenario>-<hash>].",
+)
+@click.option("--workers", type=click.IntRange(min=1), help="Local processes [default: cores].")
+@click.option("--resume", is_flag=True, help="Keep the runs already finished in the folder.")
+@click.option("--force", is_flag=True, help="Overwrite a finished comparison in the folder.")
+def compare(
+    scenario: str,
+    strategies: str,
+    baseline: str | None,
+    seeds: int,
+    overrides: tuple[str, ...],
+    out_dir: Path | None,
+    workers: int | None,
+    resume: bool,
+    force: bool,
+) -> None:
+    """Run SCENARIO under each strategy on the same seeds; print one table (collisions,
+    conflicts, deadlocks, delay, throughput, defections, welfare) with 95 % intervals and
+    paired tests against the baseline; write compare.md, compare.csv and compare.png."""
+    names = [s.strip() for s in strategies.split(",") if s.strip()]
+    scn = load(scenario, overrides)
+    try:
+        sweep = compare_sweep(scenario, names, seeds, overrides)
+    except (ScenarioError, SumoStartError) as exc:
+        fail(str(exc))
+    if out_dir is None:
+        digest = sweep.runs[0].key[:8]
+        out_dir = Path("results") / "compare" / f"{scn.name}-{digest}"
+    if (out_dir / "compare.md").is_file() and not (resume or force):
+        fail(
+            f"{out_dir}: a finished comparison is already there (--resume keeps it, --force reruns)"
+        )
+    check_writable(out_dir, force=True)
+    bar = progress_bar(len(sweep.runs), "run")
+    try:
+        result = run_compare(
+            sweep,
+            out_dir,
+            executor(workers),
+            baseline=baseline,
+            resume=resume or not force,
+            progress=_sweep_progress(bar),
+        )
+    except SweepInterrupted as exc:
+        bar.close()
+        _interrupted(exc, out_dir)
+    except ScenarioError as exc:
+        bar.close()
+        fail(str(exc))
+    bar.close()
+    click.echo(result.markdown, nl=False)
+    for warning in result.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    for path in result.files:
+        click.echo(str(path))
+    if (result.runs["status"] == "failed").any():
+        sys.exit(EXIT_RUN_FAILED)
+
+
+@main.command()
+@click.argument("sweep_file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), required=True)
+@click.option("--workers", type=click.IntRange(min=1), help="Local processes [default: cores].")
+@click.option("--scheduler", metavar="tcp://HOST:PORT", help="Run on this Dask cluster instead.")
+@click.option("--resume", is_flag=True, help="Skip runs whose results are complete.")
+def sweep(
+    sweep_file: Path, out_dir: Path, workers: int | None, scheduler: str | None, resume: bool
+) -> None:
+    """Run every combination of SWEEP_FILE's axes and seeds; write OUT/runs.parquet.
+
+    Exit code 1 if any run failed (each failure is recorded with its error); Ctrl-C stops
+    the runs, keeps the finished ones in runs.parquet, and --resume completes the sweep.
+    """
+    try:
+        spec = load_checked_sweep(sweep_file)
+    except ScenarioError as exc:
+        fail(str(exc))
+    check_writable(out_dir, force=True)
+    bar = progress_bar(len(spec.runs), "run")
+    try:
+        table = run_sweep(
+            spec,
+            out_dir,
+            executor(workers, scheduler),
+            resume=resume,
+            progress=_sweep_progress(bar),
+        )
+    except SweepInterrupted as exc:
+        bar.close()
+        _interrupted(exc, out_dir)
+    bar.close()
+    failed = int((table["status"] == "failed").sum())
+    click.echo(f"{len(table)} runs, {failed} failed: {out_dir / SWEEP_RUNS}")
+    if failed:
+        sys.exit(EXIT_RUN_FAILED)
+
+
+@main.command()
+@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
+def report(folder: Path) -> None:
+    """Tables (numeric CSV and Markdown with captions), paired comparisons against gameplan,
+    and plots of a sweep (or of one run's folder), into FOLDER/report/."""
+    if not (folder / SWEEP_RUNS).is_file() and not (folder / SUMMARY).is_file():
+        fail(f"{folder}: neither a sweep (runs.parquet) nor a finished run (summary.json)")
+    written = write_report(folder)
+    for warning in written.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    for path in written.files:
+        click.echo(str(path))
+
+
+@main.command("profile-eval")
+@click.argument("scenarios", nargs=-1, required=True)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("results/profile-eval"),
+    show_default=True,
+)
+@click.option(
+    "--seeds",
+    type=click.IntRange(min=1),
+    default=10,
+    show_default=True,
+    help="Evaluate seeds 1..N (calibration used 101-105).",
+)
+@click.option("--workers", type=click.IntRange(min=1), help="Processes [default: cores].")
+@set_option
+def profile_eval(
+    scenarios: tuple[str, ...],
+    out_dir: Path,
+    seeds: int,
+    workers: int | None,
+    overrides: tuple[str, ...],
+) -> None:
+    """How well do behaviour profiles recover hidden driving styles in SCENARIOS?
+
+    Writes OUT/profile_eval.json (ROC AUC and Spearman per scenario and profile, 95 % CI
+    across seeds), OUT/scores.parquet and OUT/zeta_by_class.png.
+    """
+    try:
+        paths = [resolve_scenario(s) for s in scenarios]
+    except ScenarioError as exc:
+        fail(str(exc))
+    for path in paths:
+        load(str(path), overrides)
+    check_writable(out_dir, force=True)
+    bar = progress_bar(len(paths) * seeds, "run")
+    try:
+        doc = evaluate(
+            paths,
+            list(range(1, seeds + 1)),
+            out_dir,
+            overrides,
+            workers=workers,
+            progress=lambda done, total: bar.update(done - bar.n),
+            command=" ".join(["gameplan-sumo", "profile-eval", *sys.argv[2:]]),
+        )
+    except (ScenarioError, SumoStartError) as exc:
+        bar.close()
+        fail(str(exc))
+    bar.close()
+    for name, result in doc["results"].items():
+        for profile, r in result["profiles"].items():
+            auc, rho = r["roc_auc"], r["spearman_valuation"]
+            click.echo(
+                f"{name:<14} {profile:<14} AUC {auc['mean']} ± {auc['ci95']}   "
+                f"rho {rho['mean']} ± {rho['ci95']}   n={r['vehicles']}"
+            )
+    click.echo(str(out_dir / "profile_eval.json"))

@@ -1,0 +1,206 @@
+"""Strategies side by side on one scenario: every strategy on the same seeds (the same
+demand and drivers), one table with intervals and paired tests against a baseline.
+
+Built on the sweep machinery: an in-memory sweep over strategies x seeds, run with
+:func:`~gameplan_sumo.study.sweep.run_sweep` (so ``resume`` works), estimated with
+:mod:`gameplan_sumo.study.tables`. Writes ``compare.md``, ``compare.csv`` and ``compare.png``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..config.bundled import resolve_scenario
+from ..config.loading import load_scenario
+from ..config.sweep_file import RunSpec, Sweep
+from ..config.yaml_strict import load_yaml_value
+from ..model.errors import ScenarioError
+from ..run.files import write_atomic, write_text
+from .compare_figure import plot_compare
+from .pool import ExecutorFactory
+from .sweep import check_runs, content_key, run_sweep
+from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, comparisons, summary_long
+
+DEFAULT_STRATEGIES = ("sumo", "gameplan")
+#: Seeds 1..N by default: the crossing's compare takes about a minute on 2 cores.
+DEFAULT_SEEDS = 5
+#: The figures of the table, in this order (those a scenario has no value for are left out).
+COMPARE_METRICS = (
+    "collisions_per_1000_veh",
+    "episode_collision_rate",
+    "ttc_conflicts_per_1000_veh",
+    "pet_conflicts_per_1000_veh",
+    "deadlocks",
+    "mean_time_loss_s",
+    "throughput_veh_h",
+    "defections",
+    "time_welfare",
+)
+
+
+@dataclass
+class Comparison:
+    """What ``compare`` found: the numeric table (one row per strategy and metric), the
+    Markdown text, the runs, the files written and the warnings a reader must see."""
+
+    table: pd.DataFrame
+    markdown: str
+    runs: pd.DataFrame
+    files: list[Path] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+def compare_sweep(
+    scenario: str | Path, strategies: Sequence[str], seeds: int, overrides: Sequence[str] = ()
+) -> Sweep:
+    """The sweep behind a comparison: strategies x seeds 1..``seeds``, with ``overrides``
+    (``key=value``) for every run; each run loaded and checked up front."""
+    if len(set(strategies)) != len(strategies):
+        raise ScenarioError(f"--strategies: a strategy is given twice ({', '.join(strategies)})")
+    if seeds < 1:
+        raise ScenarioError(f"--seeds: need at least 1, got {seeds}")
+    base = str(resolve_scenario(scenario).resolve())
+    fixed: dict[str, Any] = {}
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ScenarioError(f"--set {item!r}: expected key=value")
+        fixed[key.strip()] = load_yaml_value(text)
+    if "strategy" in fixed or "seed" in fixed:
+        raise ScenarioError("--set: strategy and seed are what compare varies (use --strategies)")
+    runs = []
+    for strategy in strategies:
+        for seed in range(1, seeds + 1):
+            spec = RunSpec("", base, {**fixed, "strategy": strategy}, seed)
+            scn = load_scenario(base, spec.overrides())
+            runs.append(RunSpec(content_key(scn), base, spec.params, seed))
+    sweep = Sweep(f"compare-{Path(base).stem}", base, runs, ["strategy"])
+    check_runs(sweep)
+    return sweep
+
+
+def run_compare(
+    sweep: Sweep,
+    out_dir: Path,
+    executor_factory: ExecutorFactory,
+    baseline: str | None = None,
+    resume: bool = False,
+    progress: Callable[[int, int, int], None] | None = None,
+) -> Comparison:
+    """Run (or, with ``resume``, finish) a comparison's sweep into ``out_dir`` and write its
+    table and figure there."""
+    strategies = list(dict.fromkeys(r.params["strategy"] for r in sweep.runs))
+    baseline = baseline or strategies[0]
+    if baseline not in strategies:
+        raise ScenarioError(f"--baseline: {baseline!r} is not among {', '.join(strategies)}")
+    runs = run_sweep(sweep, out_dir, executor_factory, resume=resume, progress=progress)
+    return write_comparison(runs, out_dir, baseline, strategies)
+
+
+def comparison_table(runs: pd.DataFrame, baseline: str, strategies: Sequence[str]) -> pd.DataFrame:
+    """One row per strategy and metric: mean, ci_low, ci_high, n, interval, and against the
+    baseline on common seeds: mean_difference, p_value, p_adjusted (Holm)."""
+    done = runs[runs["status"] == "done"] if "status" in runs else runs
+    if done.empty:
+        return pd.DataFrame()
+    long = summary_long(done)
+    long = long[long["metric"].isin(COMPARE_METRICS)]
+    tests = comparisons(done, baseline)
+    long = long.rename(columns={"param.strategy": "strategy"}).drop(columns=["block"])
+    if not tests.empty:
+        keep = ["metric", "strategy", "mean_difference", "p_value", "p_adjusted"]
+        long = long.merge(tests[keep], on=["metric", "strategy"], how="left")
+    order = {m: k for k, m in enumerate(COMPARE_METRICS)}
+    rank = {s: k for k, s in enumerate(strategies)}
+    long = long.assign(baseline=baseline).sort_values(
+        ["metric", "strategy"], key=lambda c: c.map(order if c.name == "metric" else rank)
+    )
+    return long.reset_index(drop=True)
+
+
+def write_comparison(
+    runs: pd.DataFrame, out_dir: Path, baseline: str, strategies: Sequence[str]
+) -> Comparison:
+    table = comparison_table(runs, baseline, strategies)
+    done = runs[runs["status"] == "done"] if "status" in runs else runs
+    result = Comparison(table, "", runs)
+    failed = len(runs) - len(done)
+    if failed:
+        result.warnings.append(f"{failed} run(s) failed (see runs.parquet); left out")
+    seeds = done.groupby("param.strategy")["seed"].nunique() if len(done) else pd.Series([0])
+    if seeds.min() < MIN_SEEDS:
+        result.warnings.append(
+            f"fewer than {MIN_SEEDS} seeds per strategy ({int(seeds.min())}): intervals say little"
+        )
+    if table.empty:
+        return result
+    result.markdown = comparison_markdown(table, done, baseline, strategies)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result.files.append(write_text(out_dir / "compare.md", result.markdown))
+    result.files.append(
+        write_atomic(out_dir / "compare.csv", lambda p: table.to_csv(p, index=False))
+    )
+    figure = plot_compare(table, strategies, out_dir / "compare.png")
+    if figure is not None:
+        result.files.append(figure)
+    return result
+
+
+def _cell(row: pd.Series, digits: int = 2) -> str:
+    if np.isnan(row["mean"]):
+        return "n/a"
+    if np.isnan(row["ci_low"]):
+        return f"{row['mean']:.{digits}f}"
+    return f"{row['mean']:.{digits}f} [{row['ci_low']:.{digits}f}, {row['ci_high']:.{digits}f}]"
+
+
+def _difference(row: pd.Series | None) -> str:
+    if row is None or "mean_difference" not in row or pd.isna(row["mean_difference"]):
+        return ""
+    p = row["p_adjusted"]
+    shown = "n/a" if pd.isna(p) else f"{p:.3f}"
+    return f"{row['mean_difference']:+.2f} (p {shown})"
+
+
+def comparison_markdown(
+    table: pd.DataFrame, runs: pd.DataFrame, baseline: str, strategies: Sequence[str]
+) -> str:
+    """Metrics as rows, strategies as columns (mean [95 % interval]), then each other
+    strategy's difference to the baseline with its Holm-adjusted p value; a caption."""
+    others = [s for s in strategies if s != baseline]
+    head = ["metric", *strategies, *(f"{s} - {baseline}" for s in others)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    methods = set()
+    for metric, g in table.groupby("metric", sort=False):
+        m = METRIC_BY_KEY[metric]
+        by = {r["strategy"]: r for _, r in g.iterrows()}
+        methods |= set(g["interval"])
+        cells = [_cell(by[s]) if s in by else "n/a" for s in strategies]
+        cells += [_difference(by.get(s)) for s in others]
+        lines.append(f"| {m.label} [{m.unit}] | " + " | ".join(cells) + " |")
+    scenario = runs["scenario"].iloc[0] if "scenario" in runs and len(runs) else ""
+    seeds = sorted(runs["seed"].unique()) if len(runs) else []
+    fixed = [f"scenario `{scenario}`", f"seeds {_seed_range(seeds)} for every strategy"]
+    for key in ("duration_s", "demand_mode", "aggressive_share", "step_length_s"):
+        if key in runs and runs[key].astype(str).nunique() == 1:
+            fixed.append(f"`{key}={runs[key].iloc[0]}`")
+    caption = (
+        f"Mean [95 % interval] over n = {len(seeds)} seeds: "
+        + "; ".join(INTERVALS[k] for k in sorted(methods))
+        + f". Differences: strategy minus {baseline} on the same seeds, mean difference "
+        "(Wilcoxon signed-rank p value, Holm-adjusted across the strategies of a metric). "
+        "Conflicts are vehicle pairs from SUMO's SSM device; welfare v/t only under an auction."
+    )
+    return "Fixed: " + ", ".join(fixed) + "\n\n" + "\n".join(lines) + "\n\n" + caption + "\n"
+
+
+def _seed_range(seeds: list[int]) -> str:
+    if seeds and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
+    return ", ".join(map(str, seeds))
