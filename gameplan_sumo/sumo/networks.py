@@ -17,7 +17,10 @@ from pathlib import Path
 
 from ..config.bundled import package_data_dir
 from ..model.errors import ScenarioError
-from .binaries import binary, sumo_version
+from .binaries import binary, sumo_home, sumo_version
+
+#: A network path starting with this is relative to the installed SUMO's home folder.
+SUMO_PREFIX = "sumo:"
 
 #: Options every bundled network is built with (internal links stay on: junction
 #: collisions are undetectable without them).
@@ -165,10 +168,16 @@ def build_network(name: str, out_dir: Path | None = None) -> Path:
 
 
 def resolve_network(network: str, base_dir: str | None = None) -> Path:
-    """Path of a scenario's ``network``: a bundled build, or the user's file (relative to the
-    scenario's folder ``base_dir``; checked to exist)."""
+    """Path of a scenario's ``network``: a bundled build, a network shipped with SUMO
+    (``sumo:tools/game/DRT/osm.net.xml``, relative to the installed SUMO's home), or the
+    user's file (relative to the scenario's folder ``base_dir``; checked to exist)."""
     if network in BUNDLED:
         return build_network(network)
+    if network.startswith(SUMO_PREFIX):
+        home = sumo_home()
+        if home is None:
+            raise ScenarioError(f"network: {network!r} needs an installed SUMO (eclipse-sumo)")
+        network = str(home / network.removeprefix(SUMO_PREFIX))
     path = Path(network).expanduser()
     if not path.is_absolute() and base_dir and (Path(base_dir) / path).exists():
         path = Path(base_dir) / path
