@@ -134,14 +134,15 @@ def run(
                 err=True,
             )
 
+    shown_wait = []
+
     def waiting(left_s: float) -> None:
-        end = "\r" if sys.stderr.isatty() else ""
-        if end or left_s >= attach_timeout - 1.5:  # a countdown on a terminal, else one line
-            click.echo(
-                f"{end}waiting for SUMO on port {attach_port}: {left_s:3.0f} s left ",
-                nl=not end,
-                err=True,
-            )
+        """A countdown rewritten in place on a terminal; a single line otherwise."""
+        tty = sys.stderr.isatty()
+        if tty or not shown_wait:
+            line = f"waiting for SUMO on port {attach_port}: {left_s:3.0f} s left "
+            click.echo(("\r" if tty else "") + line, nl=not tty, err=True)
+            shown_wait.append(left_s)
 
     bar = progress_bar(round(prep.end_s), "sim-s", quiet or attach_port is not None)
 
