@@ -29,7 +29,14 @@ from .run import RunSummary, prepare_run
 from .run import run as run_prepared
 from .run.files import AUCTIONS, CONFLICTS, SUMMARY, VEHICLES
 from .run.identity import default_run_folder, scenario_digest
-from .study.compare import DEFAULT_SEEDS, DEFAULT_STRATEGIES, Comparison, compare_sweep, run_compare
+from .study.compare import (
+    DEFAULT_SEEDS,
+    DEFAULT_STRATEGIES,
+    Comparison,
+    compare_sweep,
+    default_compare_folder,
+    run_compare,
+)
 from .study.pool import ExecutorFactory, local_executor
 from .study.sweep import load_checked_sweep, run_sweep
 
@@ -171,9 +178,7 @@ def compare(
     in ``out`` are kept (``resume``)."""
     sweep_spec = compare_sweep(scenario_arg, list(strategies), seeds, overrides_from(overrides))
     name = load_scenario(scenario_arg).name
-    folder = (
-        Path(out) if out else Path("results") / "compare" / f"{name}-{sweep_spec.runs[0].key[:8]}"
-    )
+    folder = Path(out) if out else default_compare_folder(sweep_spec, name)
     return run_compare(sweep_spec, folder, _pool(workers), baseline=baseline, resume=resume)
 
 

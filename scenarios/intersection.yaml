@@ -22,4 +22,4 @@ drivers:
 deadlock:
   standstill_s: null           # null: 30 s in flow mode, 10 s in episode mode
 sumo:
-  options: {}                  # extra SUMO options, e.g. {device.ssm.probability: 1}
+  options: {}                  # extra SUMO options, e.g. {threads: 2}

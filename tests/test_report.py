@@ -114,3 +114,30 @@ def test_accuracy_table_and_files(tmp_path):
 def test_report_without_runs_is_a_clear_error(tmp_path):
     result = CliRunner().invoke(main, ["report", str(tmp_path)])
     assert result.exit_code == 2 and "neither a sweep (runs.parquet)" in result.output
+
+
+def test_one_run_folder_can_be_reported(tmp_path):
+    import json
+
+    summary = {
+        "strategy": "gameplan",
+        "seed": 1,
+        "collisions": 1,
+        "vehicles_departed": 500,
+        "collisions_per_1000_veh": 2.0,
+        "ttc_conflicts": 10,
+        "ttc_conflicts_per_1000_veh": 20.0,
+        "mean_time_loss_s": 3.5,
+        "sumo_options": {"seed": "1"},
+    }
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    result = CliRunner().invoke(main, ["report", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert "fewer than 5 seeds" in result.output
+    long = pd.read_csv(tmp_path / "report" / "summary.csv")
+    ttc = long[long["metric"] == "ttc_conflicts_per_1000_veh"].iloc[0]
+    assert ttc["mean"] == 20.0 and ttc["ci_low"] < 20.0 < ttc["ci_high"] and ttc["n"] == 1
+    assert (
+        "conflicts TTC < 1.5 s [per 1000 vehicles]"
+        in (tmp_path / "report" / "summary.md").read_text()
+    )

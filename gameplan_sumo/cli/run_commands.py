@@ -177,6 +177,8 @@ def run(
         bar.close()
         fail(f"run failed ({type(exc).__name__}: {exc}); details in {out / ERROR}", EXIT_RUN_FAILED)
     bar.close()
+    if shown_wait and sys.stderr.isatty():
+        click.echo(err=True)  # end the countdown's line
     if not quiet:
         figures = summary.to_dict()
         width = max(map(len, SHOWN))

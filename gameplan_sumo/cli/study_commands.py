@@ -10,7 +10,13 @@ import click
 from ..config.bundled import resolve_scenario
 from ..model.errors import ScenarioError
 from ..run.files import SUMMARY, SWEEP_RUNS
-from ..study.compare import DEFAULT_SEEDS, DEFAULT_STRATEGIES, compare_sweep, run_compare
+from ..study.compare import (
+    DEFAULT_SEEDS,
+    DEFAULT_STRATEGIES,
+    compare_sweep,
+    default_compare_folder,
+    run_compare,
+)
 from ..study.profile_eval import evaluate
 from ..study.report import write_report
 from ..study.sweep import SweepInterrupted, load_checked_sweep, run_sweep
@@ -86,9 +92,7 @@ def compare(
         sweep = compare_sweep(scenario, names, seeds, overrides)
     except (ScenarioError, SumoStartError) as exc:
         fail(str(exc))
-    if out_dir is None:
-        digest = sweep.runs[0].key[:8]
-        out_dir = Path("results") / "compare" / f"{scn.name}-{digest}"
+    out_dir = out_dir or default_compare_folder(sweep, scn.name)
     if (out_dir / "compare.md").is_file() and not (resume or force):
         fail(
             f"{out_dir}: a finished comparison is already there (--resume keeps it, --force reruns)"

@@ -8,6 +8,7 @@ Built on the sweep machinery: an in-memory sweep over strategies x seeds, run wi
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -83,6 +84,13 @@ def compare_sweep(
     sweep = Sweep(f"compare-{Path(base).stem}", base, runs, ["strategy"])
     check_runs(sweep)
     return sweep
+
+
+def default_compare_folder(sweep: Sweep, scenario_name: str) -> Path:
+    """``results/compare/<scenario>-<hash>``, the hash over every run's key (strategies,
+    seeds and the resolved scenario), so another comparison never lands in the folder."""
+    digest = hashlib.sha256(" ".join(sorted(r.key for r in sweep.runs)).encode()).hexdigest()
+    return Path("results") / "compare" / f"{scenario_name}-{digest[:8]}"
 
 
 def run_compare(
