@@ -9,6 +9,7 @@ one thread each (``--nthreads 1``).
 from __future__ import annotations
 
 import multiprocessing
+import signal
 from collections.abc import Callable
 from concurrent.futures import Executor, ProcessPoolExecutor
 from typing import Any
@@ -17,9 +18,14 @@ ExecutorFactory = Callable[[], Executor]
 
 
 def local_executor(workers: int) -> ExecutorFactory:
-    """A factory of process pools with ``workers`` fresh processes each."""
+    """A factory of process pools with ``workers`` fresh processes each. Workers ignore
+    Ctrl-C (SIGINT reaches the whole process group on a terminal): the parent stops them."""
     ctx = multiprocessing.get_context("spawn")
-    return lambda: ProcessPoolExecutor(workers, mp_context=ctx)
+    return lambda: ProcessPoolExecutor(workers, mp_context=ctx, initializer=ignore_interrupts)
+
+
+def ignore_interrupts() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def dask_executor(address: str, retries: int = 2) -> ExecutorFactory:

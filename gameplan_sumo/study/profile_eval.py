@@ -102,7 +102,7 @@ def score_run(
     """Run ``scenario`` once. Returns (first activation: one row per vehicle scored after a
     full window; at auction: one row per agent of every auction, with each profile's bid),
     both with the ground truth (class, valuation) joined for evaluation."""
-    prep = prepare_run(scenario)
+    prep = prepare_run(scenario, ssm=False)  # conflicts play no part in profile scores
     recorder = ActivationRecorder.for_run(prep, profile_names)
     with tempfile.TemporaryDirectory(prefix="gameplan-sumo-profile-") as tmp:
         out = keep_dir or Path(tmp)

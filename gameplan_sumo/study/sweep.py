@@ -165,13 +165,14 @@ def run_sweep(
     report()
     attempts: dict[str, int] = {}
     while todo:
-        executor = executor_factory()
-        futures: dict[Future, RunSpec] = {
-            executor.submit(execute_run, spec, str(runs_dir / spec.key)): spec for spec in todo
-        }
-        todo = []
+        executor = None
+        futures: dict[Future, RunSpec] = {}
         interrupted = False
         try:
+            executor = executor_factory()
+            for spec in todo:
+                futures[executor.submit(execute_run, spec, str(runs_dir / spec.key))] = spec
+            todo = []
             for fut in as_completed(futures):
                 spec = futures[fut]
                 try:
@@ -191,11 +192,12 @@ def run_sweep(
                 report()
         except KeyboardInterrupt:
             interrupted = True
-            stop_executor(executor)
+            if executor is not None:
+                stop_executor(executor)
             write_parquet(out_dir / SWEEP_RUNS, _table(rows, sweep))
             raise SweepInterrupted(len(rows), len(sweep.runs)) from None
         finally:
-            if not interrupted:
+            if executor is not None and not interrupted:
                 executor.shutdown(wait=True)
         todo += [s for s in futures.values() if s.key not in rows and s not in todo]
     table = _table(rows, sweep)
@@ -255,6 +257,8 @@ def _earlier_rows(out_dir: Path) -> dict[str, dict[str, Any]]:
     if not path.is_file():
         return {}
     table = pd.read_parquet(path)
+    if "status" not in table:  # interrupted before any run finished
+        return {}
     done = table[table["status"] == "done"]
     return {
         r["key"]: {k: v for k, v in r.items() if not (isinstance(v, float) and np.isnan(v))}
