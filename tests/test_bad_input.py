@@ -129,3 +129,19 @@ def test_override_of_a_sumo_option_with_dots(tmp_path):
         tmp_path, SCENARIOS / "intersection.yaml", "--set", "sumo.options.collision.action=none"
     )
     assert "sumo.options.collision.action:" in line
+
+
+def test_run_help_says_what_the_default_strategy_does():
+    text = " ".join(invoke("run", "--help").output.split())
+    assert "sumo: SUMO's own right of way, no controller" in text
+
+
+def test_a_binary_or_duplicate_keyed_sweep_file_is_bad_input(tmp_path):
+    path = tmp_path / "sweep.yaml"
+    path.write_bytes(b"\x00\x01binary")
+    result = invoke("sweep", path, "--out", tmp_path / "out")
+    assert result.exit_code == 2 and "not a text file" in result.output
+    path.write_text("schema_version: 1\nbase: merge\nseeds: 1\nseeds: 2\n")
+    result = invoke("sweep", path, "--out", tmp_path / "out")
+    assert result.exit_code == 2 and "seeds: key given twice" in result.output
+    assert not (tmp_path / "out").exists()
