@@ -145,3 +145,17 @@ def test_a_binary_or_duplicate_keyed_sweep_file_is_bad_input(tmp_path):
     result = invoke("sweep", path, "--out", tmp_path / "out")
     assert result.exit_code == 2 and "seeds: key given twice" in result.output
     assert not (tmp_path / "out").exists()
+
+
+def test_unwritable_out_is_bad_input_before_anything_runs(tmp_path, scenario_file, monkeypatch):
+    """As root every folder is writable, so the file system's refusal is simulated."""
+    import gameplan_sumo.cli.common as common
+
+    def refuse(**_kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(common.tempfile, "mkdtemp", refuse)
+    result = invoke("run", scenario_file(MINIMAL), "--out", tmp_path / "ro" / "run")
+    assert result.exit_code == 2, result.output
+    assert "cannot write into" in result.output and "Permission denied" in result.output
+    assert not (tmp_path / "ro").exists()
