@@ -151,10 +151,12 @@ def test_unwritable_out_is_bad_input_before_anything_runs(tmp_path, scenario_fil
     """As root every folder is writable, so the file system's refusal is simulated."""
     import gameplan_sumo.cli.common as common
 
-    def refuse(**_kwargs):
-        raise PermissionError(13, "Permission denied")
+    class ReadOnly:
+        @staticmethod
+        def mkdtemp(**_kwargs):
+            raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(common.tempfile, "mkdtemp", refuse)
+    monkeypatch.setattr(common, "tempfile", ReadOnly)
     result = invoke("run", scenario_file(MINIMAL), "--out", tmp_path / "ro" / "run")
     assert result.exit_code == 2, result.output
     assert "cannot write into" in result.output and "Permission denied" in result.output
