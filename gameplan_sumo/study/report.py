@@ -155,7 +155,12 @@ def accuracy_table(runs: pd.DataFrame) -> pd.DataFrame:
 #: Axis labels of the parameters plots run along.
 AXIS_LABELS = {
     "param.drivers.aggressive_share": "share of aggressive drivers",
+    "param.drivers.aggressive_count": "aggressive drivers [per episode]",
     "param.demand.veh_per_hour": "demand per approach [veh/h]",
+    "param.demand.episode_vehicles": "vehicles per episode",
+    "param.duration_s": "demand period [s]",
+    "param.step_length_s": "SUMO step [s]",
+    "param.incentive.base_rate_per_s": "defection base rate [1/s]",
 }
 
 
