@@ -50,6 +50,8 @@ def refused(tmp_path, *args, command="run"):
         ("sumo: {options: {time-to-teleport: 5}}\n", "sumo.options.time-to-teleport: gameplan"),
         ("sumo: {options: {collision.action: explode}}\n", "pass --allow-option-override"),
         ("sumo: {options: {tripinfo: x.xml}}\n", "sumo.options.tripinfo: SUMO rejects"),
+        ("sumo: {options: {help: true}}\n", "sumo.options.help: not an option of a simulation"),
+        ("sumo: {options: {save-template: t.xml}}\n", "sumo.options.save-template: not an"),
         (
             "sumo: {options: {device.ssm.deterministic: 1.0}}\n",
             "sumo.options.device.ssm.deterministic: SUMO rejects '1.0'",

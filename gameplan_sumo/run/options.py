@@ -60,6 +60,25 @@ PROTECTED = frozenset(
         "device.ssm.file",
     }
 )
+#: Options that make SUMO do something other than run this simulation, or that the tool
+#: sets when it starts SUMO: never from a scenario.
+NOT_SCENARIO_OPTIONS = frozenset(
+    {
+        "help",
+        "version",
+        "configuration-file",
+        "save-configuration",
+        "save-configuration.relative",
+        "save-template",
+        "save-schema",
+        "save-commented",
+        "print-options",
+        "remote-port",
+        "num-clients",
+        "start",
+        "quit-on-end",
+    }
+)
 #: Options a scenario's value is added to (comma-separated) rather than replacing ours.
 APPENDED = ("route-files", "additional-files")
 
@@ -128,6 +147,8 @@ def save_config(options: Mapping[str, str], folder: Path, name: str) -> Path:
         lines = [ln.strip() for ln in (proc.stderr + proc.stdout).splitlines() if ln.strip()]
         errors = [ln for ln in lines if ln.startswith("Error")] or lines or ["unknown error"]
         raise SumoStartError("SUMO rejected the options: " + " ".join(errors[:2]))
+    if not (folder / name).is_file():
+        raise SumoStartError(f"SUMO wrote no configuration ({(proc.stdout or proc.stderr)[:200]})")
     return folder / name
 
 
@@ -141,6 +162,11 @@ def check_options(
     """
     merged = dict(ours)
     for key, value in user.items():
+        if key in NOT_SCENARIO_OPTIONS:
+            raise ScenarioError(
+                f"sumo.options.{key}: not an option of a simulation (gameplan-sumo starts, "
+                "configures and attaches to SUMO itself)"
+            )
         if key in APPENDED:
             merged[key] = f"{merged[key]},{value}" if key in merged else value
         elif key in PROTECTED and not allow_override and value != ours.get(key):
