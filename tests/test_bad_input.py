@@ -43,6 +43,7 @@ def refused(tmp_path, *args, command="run"):
         ("drain_s: .nan\n", "drain_s: must be a finite number"),
         ("drivers: {aggressive_share: .nan}\n", "drivers.aggressive_share: must be a finite"),
         ("duration_s: 1e12\n", "duration_s: must be <="),
+        ("step_length_s: 1e-9\n", "step_length_s: must be >= 0.001 s"),
         ("demand: {veh_per_hour: 0}\n", "demand.veh_per_hour: no vehicle is planned"),
         ("drivers: {aggressive_count: 500}\n", "drivers.aggressive_count: 500 aggressive"),
         ("seed: 1\nseed: 2\n", "seed: key given twice (first on line 5)"),

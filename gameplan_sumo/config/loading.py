@@ -52,6 +52,7 @@ def scenario_from_text(
     try:
         scenario = _build(Scenario, raw, "")
         check_values(scenario)
+        _check_run_length(scenario)
     except ScenarioError as exc:
         key = str(exc).split(":", 1)[0]
         overridden = {item.partition("=")[0].strip() for item in overrides}
@@ -61,6 +62,18 @@ def scenario_from_text(
             at = f" (line {lines[key]})" if key in lines else ""
         raise ScenarioError(f"{where}{exc}{at}") from None
     return scenario
+
+
+#: SUMO's time resolution is a millisecond; finer steps would also never end.
+MIN_STEP_LENGTH_S = 0.001
+
+
+def _check_run_length(s: Scenario) -> None:
+    """Limits that keep a run finite in wall time (beyond check_values' ranges)."""
+    if s.step_length_s < MIN_STEP_LENGTH_S:
+        raise ScenarioError(
+            f"step_length_s: must be >= {MIN_STEP_LENGTH_S} s (SUMO's resolution), got {s.step_length_s}"
+        )
 
 
 def _apply_override(raw: dict, item: str) -> None:
