@@ -29,6 +29,8 @@ HEAD = f"schema_version: 1\nbase: {SCENARIOS / 'intersection.yaml'}\n"
         ("axes:\n  strategy: [fifo]\n  strategy: [sumo]\n", "strategy: key given twice"),
         ("axes: {strategy: [fifo, sumo, fifo]}\n", "axes.strategy: value 'fifo' given twice"),
         ("seeds: [1, 2, 1]\n", "seeds: seed 1 given twice"),
+        ("zip: 5\n", "zip: expected a list, got 5"),
+        ("exclude: 3\n", "exclude: expected a list, got 3"),
         (
             "axes: {demand.veh_per_hour: [300, 300.0]}\n",
             "the same run as run demand.veh_per_hour=300 seed 1",

@@ -123,8 +123,8 @@ def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
                 **_mapping(raw.get("axes"), "axes", where),
                 **_mapping(block.get("axes"), "axes", where),
             },
-            "zip": [*(raw.get("zip") or []), *(block.get("zip") or [])],
-            "exclude": [*(raw.get("exclude") or []), *(block.get("exclude") or [])],
+            "zip": [*_list(raw, "zip", where), *_list(block, "zip", where)],
+            "exclude": [*_list(raw, "exclude", where), *_list(block, "exclude", where)],
         }
         combos = _grid(merged, where)
         all_axes += [a for a in merged["axes"] if a not in all_axes]
@@ -195,6 +195,13 @@ def _grid(spec: dict[str, Any], where: str) -> list[dict[str, Any]]:
 
 def _describe(combo: dict[str, Any]) -> str:
     return ", ".join(f"{k}={v}" for k, v in combo.items()) or "(base)"
+
+
+def _list(section: dict, key: str, where: str) -> list:
+    value = section.get(key) or []
+    if not isinstance(value, list):
+        raise ScenarioError(f"{where}{key}: expected a list, got {value!r}")
+    return value
 
 
 def _mapping(value: Any, key: str, where: str) -> dict[str, Any]:
