@@ -102,7 +102,11 @@ def _row(spec: RunSpec, summary: dict[str, Any]) -> dict[str, Any]:
     return {
         "key": spec.key,
         "block": spec.block,
-        **{f"param.{k}": v for k, v in spec.params.items()},
+        # lists and mappings as their JSON text: table cells that group and compare
+        **{
+            f"param.{k}": json.dumps(v, sort_keys=True) if isinstance(v, (dict, list)) else v
+            for k, v in spec.params.items()
+        },
         "seed": spec.seed,
         **flat,
     }
