@@ -117,3 +117,77 @@ def test_dont_block_the_box_keeps_cross_traffic_moving(
         assert last_through < through_by_s
     else:
         assert last_through > 90.0, "without the guard the crossing traffic waits"
+
+
+SHORT_NODES = """<nodes>
+  <node id="W" x="-300" y="0"/> <node id="P" x="-1" y="0" type="priority"/>
+  <node id="J" x="0" y="0" type="right_before_left"/> <node id="E" x="300" y="0"/>
+  <node id="N" x="0" y="300"/> <node id="S" x="0" y="-300"/>
+</nodes>
+"""
+SHORT_EDGES = """<edges>
+  <edge id="WP" from="W" to="P" numLanes="1" speed="13.9"/>
+  <edge id="PJ" from="P" to="J" numLanes="1" speed="13.9"/>
+  <edge id="JE" from="J" to="E" numLanes="1" speed="13.9"/>
+  <edge id="NJ" from="N" to="J" numLanes="1" speed="13.9"/>
+  <edge id="JS" from="J" to="S" numLanes="1" speed="13.9"/>
+</edges>
+"""
+
+
+def test_a_short_approach_is_held_on_the_lane_before_it(simulate, tmp_path, scenario_file):
+    """J's west approach is 1 m long, too short to stop on: its vehicles are held at the end
+    of the lane that feeds it (an earlier edge of their route), so no hold is refused and
+    nothing conflicting is released while they come (a refused hold would make the vehicle
+    an uncontrolled arrival instead: tests/test_control.py)."""
+    (tmp_path / "s.nod.xml").write_text(SHORT_NODES)
+    (tmp_path / "s.edg.xml").write_text(SHORT_EDGES)
+    net = tmp_path / "short.net.xml"
+    cmd = [
+        binary("netconvert"),
+        "-n",
+        str(tmp_path / "s.nod.xml"),
+        "-e",
+        str(tmp_path / "s.edg.xml"),
+    ]
+    subprocess.run([*cmd, "-o", str(net)], check=True, capture_output=True)
+    model = load_network_model(net)
+    assert [(f.lane, f.feeds, f.via_node) for f in model.junctions["J"].feeders] == [
+        ("WP_0", "PJ_0", "P")
+    ]
+    scenario = scenario_file(
+        f"schema_version: 1\nnetwork: {net}\nstrategy: gameplan\nduration_s: 600\n"
+        "demand: {veh_per_hour: 400}\ndrivers: {aggressive_share: 0.33}\n"
+    )
+    summary, out = simulate(scenario)
+    assert summary.junctions == ["J"]
+    assert summary.control.refused_commands == 0 and summary.collisions == 0
+    assert summary.vehicles_arrived == summary.vehicles_departed > 80
+    table = pd.read_parquet(out / "vehicles.parquet")
+    west = table[table["approach"] == "WP"]
+    assert (west["stop_time_s"] > 0).any(), "west vehicles were held, on WP"
+
+
+USER_ROUTES = """<routes>
+  <vType id="myCar" length="4.5"/>
+  <route id="r1" edges="W2C C2E"/>
+  <vehicle id="a" type="myCar" route="r1" depart="3"/>
+  <trip id="c" depart="7" from="S2C" to="C2W"/>
+  <flow id="f" begin="0" end="120" vehsPerHour="360" from="E2C" to="C2N"/>
+</routes>
+"""
+
+
+def test_a_users_route_file_gets_drivers_for_every_vehicle(simulate, tmp_path, scenario_file):
+    (tmp_path / "mine.rou.xml").write_text(USER_ROUTES)
+    scenario = scenario_file(
+        "schema_version: 1\nnetwork: intersection\njunctions: [C]\nstrategy: gameplan\n"
+        "duration_s: 120\ndemand: {mode: routes, route_files: [mine.rou.xml]}\n"
+        "drivers: {aggressive_share: 0.5}\n"
+    )
+    summary, out = simulate(scenario)
+    table = pd.read_parquet(out / "vehicles.parquet")
+    assert sorted(table["vehicle_id"])[:2] == ["a", "c"] and len(table) == 2 + 12
+    assert table["valuation"].notna().all() and table["driver_class"].notna().all()
+    assert summary.vehicles_arrived == summary.vehicles_departed == 14
+    assert summary.control.welfare_efficiency is None or summary.control.welfare_efficiency <= 1

@@ -17,6 +17,9 @@ EXPECTED = {
     "intersection_priority": ({"C"}, 8, 12),
     "roundabout": ({"RN", "RW", "RS", "RE"}, 2, 16),
     "merge": ({"Z"}, 3, 2),
+    # 10 x 10 grid: 40 entries, each reaching every one of the 40 exits (its own included,
+    # around a block)
+    "city-grid": ({f"{c}{r}" for c in "ABCDEFGHIJ" for r in range(10)}, 4, 1600),
 }
 
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model.agents import ActiveAgentIndex
+from ..model.agents import ActiveAgentIndex, JunctionTraffic
 from ..model.commands import (
     Command,
     CommandRefused,
@@ -85,6 +85,13 @@ class TurnController:
         self.junctions = {jid: _Junction(j) for jid, j in junctions.items()}
         self.agents_index = ActiveAgentIndex(junctions.values(), settings.zone_length_m)
         self._lane = self.agents_index.lanes
+        #: Own length of every lane a hold may be placed on (incoming lanes, feeders) [m].
+        self._own_length = {
+            lane: length
+            for j in junctions.values()
+            for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
+        }
+        self._own_length.update({f.lane: f.length_m for j in junctions.values() for f in j.feeders})
         self._via = {
             link.via_lane: (jid, link.index) for jid, j in junctions.items() for link in j.links
         }
@@ -149,25 +156,22 @@ class TurnController:
         commands: list[Command] = []
         for jid, j in self.junctions.items():
             t = traffic[jid]
-            if not (t.on_lanes or t.inside or j.held or j.released or j.slowed or j.agents):
+            busy = t.on_lanes or t.inside or t.in_transit
+            if not (busy or j.held or j.released or j.slowed or j.agents):
                 j.zone_entry_s.clear()  # nobody here: nothing to decide, nothing to remember
                 j.active_since.clear()
                 continue
-            commands += self._junction_step(j, snap, t.on_lanes, t.inside, in_network)
+            commands += self._junction_step(j, snap, t, in_network)
         return commands
 
     def _junction_step(
-        self,
-        j: _Junction,
-        snap: Snapshot,
-        on_lanes: dict[str, list[int]],
-        inside: list[int],
-        in_network: set[str],
+        self, j: _Junction, snap: Snapshot, traffic: JunctionTraffic, in_network: set[str]
     ) -> list[Command]:
         model, now = j.model, snap.time_s
+        on_lanes, inside = traffic.on_lanes, traffic.inside
         cmds: list[Command] = []
         present = {snap.ids[i] for idx in on_lanes.values() for i in idx} | {
-            snap.ids[i] for i in inside
+            snap.ids[i] for i in (*inside, *traffic.in_transit)
         }
         # 1. vehicles that left the junction
         for v in [v for v in j.released if v not in present]:
@@ -222,14 +226,14 @@ class TurnController:
         return cmds
 
     def _hold(self, model: JunctionModel, v: str, lane: str, next_edge: str) -> HoldAtStopLine:
+        """Stop at the end of the lane that leads to the vehicle's next edge (on a feeder of a
+        too-short approach: at the feeder's end)."""
         link = model.link_for(lane, next_edge)
         self._hold_of[v] = (model.id, link.index if link else None)
-        stop_lane = link.from_lane if link else lane
+        stop_lane = link.from_lane if link and link.from_lane in self._own_length else lane
         edge, index = stop_lane.rsplit("_", 1)
-        length = self._lane[stop_lane][1] if stop_lane in self._lane else self._lane[lane][1]
-        return HoldAtStopLine(
-            v, edge, int(index), max(0.0, length - self.settings.stop_before_end_m)
-        )
+        pos = self._own_length[stop_lane] - self.settings.stop_before_end_m
+        return HoldAtStopLine(v, edge, int(index), max(0.0, pos))
 
     def note_refused(self, refused: list[CommandRefused], now_s: float) -> None:
         """SUMO refused these commands. A vehicle whose hold was refused (too close to brake,

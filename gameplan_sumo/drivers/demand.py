@@ -8,6 +8,7 @@ seed only (never from the strategy), so every strategy sees the same traffic for
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +19,15 @@ from ..model.network import NetworkModel
 from ..model.seeds import SeedPlan
 from .population import Driver, draw_drivers, individualise
 from .settings import DemandConfig, DriversConfig
+
+
+@dataclass(frozen=True)
+class GivenTrip:
+    """A vehicle of a user's route file, already routed: id, departure [s], route edges."""
+
+    id: str
+    depart_s: float
+    route: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -51,8 +61,13 @@ def plan_vehicles(
     duration_s: float,
     net: NetworkModel,
     seeds: SeedPlan,
+    given: Sequence[GivenTrip] = (),
 ) -> list[PlannedVehicle]:
-    """All vehicles of a run, sorted by departure time (flows for ``duration_s`` [s])."""
+    """All vehicles of a run, sorted by departure time (flows for ``duration_s`` [s]); in
+    ``routes`` mode the ``given`` trips of the user's files, each with a driver drawn from
+    the population (so ground truth and welfare are defined for every vehicle)."""
+    if demand.mode == "routes":
+        return _given_vehicles(given, population, seeds)
     destinations = {src: sorted(net.routes_from(src)) for src in net.source_edges}
     approaches = sorted(src for src, dsts in destinations.items() if dsts)
     if not approaches:
@@ -135,3 +150,21 @@ def ground_truth_frame(vehicles: list[PlannedVehicle]) -> pd.DataFrame:
         row.update({f"style_{k}": val for k, val in v.driver.vtype_params.items()})
         rows.append(row)
     return pd.DataFrame(rows, columns=None if rows else list(GROUND_TRUTH_COLUMNS))
+
+
+def _given_vehicles(
+    given: Sequence[GivenTrip], population: DriversConfig, seeds: SeedPlan
+) -> list[PlannedVehicle]:
+    if not given:
+        raise ScenarioError("demand.route_files: no vehicle in the given route files")
+    trips = sorted(given, key=lambda t: (t.depart_s, t.id))
+    drivers = draw_drivers(
+        len(trips), seeds.rng("drivers"), population.aggressive_share, population.aggressive_count
+    )
+    drivers = individualise(
+        drivers, seeds.rng("styles"), population.style_noise, population.strategic_share
+    )
+    return [
+        PlannedVehicle(t.id, t.depart_s, t.route[0], t.route[-1], t.route, -1, d)
+        for t, d in zip(trips, drivers, strict=True)
+    ]

@@ -3,16 +3,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 
 @dataclass(frozen=True)
 class DemandConfig:
     """Traffic demand. ``flow``: Poisson arrivals per approach for ``duration_s``.
-    ``episode``: ``episode_vehicles`` vehicles that reach the junction at about the same time."""
+    ``episode``: ``episode_vehicles`` vehicles that reach the junction at about the same time.
+    ``routes``: the vehicles, trips and flows of the user's own ``route_files`` (routed by
+    SUMO's duarouter), each given a driver from the population."""
 
-    mode: Literal["flow", "episode"] = "flow"
+    mode: Literal["flow", "episode", "routes"] = "flow"
+    #: SUMO route / trip / flow files (relative to the scenario's folder), for ``mode: routes``.
+    route_files: list[str] = field(default_factory=list)
     #: Arrival rate per approach [veh/h]; a number for every approach, or ``{edge_id: rate}``.
     veh_per_hour: float | dict[str, float] = 300.0
     #: Vehicles per episode (episode mode), spread round-robin over the approaches.

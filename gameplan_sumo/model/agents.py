@@ -23,22 +23,34 @@ class JunctionTraffic:
     on_lanes: dict[str, list[int]] = field(default_factory=dict)
     #: Vehicles on the junction's internal lanes.
     inside: list[int] = field(default_factory=list)
+    #: Vehicles crossing the node between a feeder and a short approach (on their way here).
+    in_transit: list[int] = field(default_factory=list)
 
 
 class ActiveAgentIndex:
     """Finds the traffic and the active agents of many junctions in one pass over a snapshot."""
 
     def __init__(self, junctions: Iterable[JunctionModel], zone_length_m: float) -> None:
+        junctions = list(junctions)
         self.zone_length_m = zone_length_m
         self.junction_ids = [j.id for j in junctions]
-        #: lane id -> (junction id, lane length [m])
+        #: lane id -> (junction id, distance from the lane's start to the stop line [m]):
+        #: every incoming lane, and every feeder of a too-short one.
         self.lanes: dict[str, tuple[str, float]] = {
             lane: (j.id, length)
             for j in junctions
             for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
         }
+        #: node between a feeder and a short approach -> the junction it leads to
+        self._transit: dict[str, str] = {}
+        for j in junctions:
+            for f in j.feeders:
+                self.lanes.setdefault(f.lane, (j.id, f.length_m + f.beyond_m))
+                if f.via_node:
+                    self._transit.setdefault(f.via_node, j.id)
 
     def lane_length_m(self, lane: str) -> float:
+        """Distance from the start of ``lane`` to its junction's stop line [m]."""
         return self.lanes[lane][1]
 
     def in_zone(self, lane: str, lane_pos_m: float) -> bool:
@@ -62,6 +74,8 @@ class ActiveAgentIndex:
             jid = internal_lane_junction(lane)
             if jid in out:
                 out[jid].inside.append(i)
+            elif jid in self._transit:
+                out[self._transit[jid]].in_transit.append(i)
         return out
 
     def leads(

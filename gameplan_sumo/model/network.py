@@ -27,6 +27,21 @@ class Link:
 
 
 @dataclass(frozen=True)
+class Feeder:
+    """A lane before a short approach: holds for the junction are placed at its end."""
+
+    lane: str
+    #: The short incoming lane it leads onto.
+    feeds: str
+    #: Its own length [m].
+    length_m: float
+    #: Distance from its end to the junction's stop line (the short lane's length) [m].
+    beyond_m: float
+    #: The node between the feeder and the short lane (its internal lanes are in transit).
+    via_node: str = ""
+
+
+@dataclass(frozen=True)
 class JunctionModel:
     """One junction: incoming lanes (lengths [m]), outgoing edges, movements and their conflicts."""
 
@@ -41,6 +56,9 @@ class JunctionModel:
     #: Incoming lanes whose traffic must not be stopped (a roundabout's ring, a highway's
     #: main road): they yield by slowing down.
     flowing_lanes: frozenset[str] = frozenset()
+    #: Lanes that lead onto an incoming lane too short to stop on: vehicles there are
+    #: approaching this junction and are held at the feeder's end (see :class:`Feeder`).
+    feeders: tuple[Feeder, ...] = ()
 
     def link_for(self, lane: str, next_edge: str) -> Link | None:
         """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its

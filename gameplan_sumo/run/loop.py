@@ -21,7 +21,7 @@ from .. import __version__
 from ..behavior import context_for
 from ..control import StrategyContext, strategy_factory
 from ..control.deadlock import DeadlockDetector
-from ..control.events import TurnOrderControl
+from ..control.events import RefusalAware, TurnOrderControl
 from ..control.registry import Controller
 from ..drivers.demand import ground_truth_frame
 from ..drivers.reactions import Drivers
@@ -246,7 +246,10 @@ def _simulate(
             commands = controller.decide(snap)
             if drivers is not None and isinstance(controller, TurnOrderControl):
                 commands += drivers.step(snap, controller)
-            state.refused += sim.apply(commands)
+            refused = sim.apply(commands)
+            if refused and isinstance(controller, RefusalAware):
+                controller.note_refused(refused, snap.time_s)
+            state.refused += refused
         t = snap.time_s
         if progress is not None and step % 200 == 0:
             progress(t, end_s)

@@ -19,7 +19,9 @@ from ..model.errors import ScenarioError
 from ..model.network import NetworkModel
 from ..sumo.netread import load_network_model
 from ..sumo.networks import cache_dir, resolve_network
+from ..sumo.routefiles import read_route_files, resolve_route_files
 from ..sumo.routes import write_routes
+from ..sumo.signals import without_signals
 from .files import (
     ADDITIONAL,
     ATTACH_CONFIG,
@@ -120,9 +122,14 @@ def prepare_run(
     """
     s = scenario
     net_path = resolve_network(s.network, s.base_dir)
+    net_path = without_signals(net_path, s.signals, s.signal_removal_type)
     network = load_network_model(net_path, s.junctions)
+    given = []
+    if s.demand.mode == "routes":
+        files = resolve_route_files(s.demand.route_files, s.base_dir)
+        given = read_route_files(files, net_path)
     try:
-        vehicles = plan_vehicles(s.demand, s.drivers, s.duration_s, network, s.seeds)
+        vehicles = plan_vehicles(s.demand, s.drivers, s.duration_s, network, s.seeds, given)
     except ValueError as exc:
         if isinstance(exc, ScenarioError):
             raise

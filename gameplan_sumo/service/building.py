@@ -78,7 +78,16 @@ def network_of(
             if ids.index(jid) != k:
                 raise ServiceError(422, f"junctions.{k}.id", f"junction {jid!r} twice")
         lanes = dict(reg.lane_speed_m_s)
-        net = NetworkModel(Path("<explicit>"), {m.id: m for m in models}, (), (), {}, (), lanes)
+        net = NetworkModel(
+            path=Path("<explicit>"),
+            junctions={m.id: m for m in models},
+            source_edges=(),
+            sink_edges=(),
+            successors={},
+            edge_length_m={},
+            normal_edges=(),
+            lane_speed_m_s=lanes,
+        )
         return net, ProfileContext(reg.step_length_s, lanes)
     if reg.junction_ids is None:
         raise ServiceError(422, "junction_ids", "a net_file registration needs junction_ids")

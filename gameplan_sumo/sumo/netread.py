@@ -3,12 +3,13 @@ conflicts, flowing lanes, source and sink edges, routes)."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import sumolib
 
 from ..model.errors import ScenarioError
-from ..model.network import JunctionModel, Link, NetworkModel
+from ..model.network import Feeder, JunctionModel, Link, NetworkModel
 
 
 def _is_flowing(edge, node, ring_edges: set[str]) -> bool:
@@ -84,6 +85,39 @@ def _junction_model(node, ring_edges: set[str]) -> JunctionModel:
     )
 
 
+#: An incoming lane shorter than this is too short to stop a vehicle on reliably: holds go
+#: onto the lanes that feed it [m] (about the braking distance from 50 km/h).
+MIN_APPROACH_M = 30.0
+
+
+def _with_feeders(chosen: dict[str, JunctionModel], nodes: dict) -> dict[str, JunctionModel]:
+    """Give every junction with a too-short incoming lane the lanes that lead onto it
+    (unless they approach another controlled junction, which holds them itself)."""
+    incoming = {lane for j in chosen.values() for lane in j.incoming_lanes}
+    out = {}
+    for jid, j in chosen.items():
+        feeders, flowing = [], set(j.flowing_lanes)
+        for lane_id, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True):
+            if length >= MIN_APPROACH_M:
+                continue
+            edge_id = lane_id.rsplit("_", 1)[0]
+            edge = next(e for e in nodes[jid].getIncoming() if e.getID() == edge_id)
+            lane = next(ln for ln in edge.getLanes() if ln.getID() == lane_id)
+            for f in lane.getIncoming():
+                if f.getID() in incoming or not f.allows(VEHICLE_CLASS):
+                    continue
+                via = edge.getFromNode().getID()
+                feeders.append(Feeder(f.getID(), lane_id, float(f.getLength()), length, via))
+                if lane_id in j.flowing_lanes:
+                    flowing.add(f.getID())
+        out[jid] = (
+            dataclasses.replace(j, feeders=tuple(feeders), flowing_lanes=frozenset(flowing))
+            if feeders
+            else j
+        )
+    return out
+
+
 def _select(net, path: Path, junction_ids: list[str] | str) -> tuple[dict, dict[str, str]]:
     """The junctions to control and, for ``auto``, the ones left to SUMO with the reason.
 
@@ -102,7 +136,8 @@ def _select(net, path: Path, junction_ids: list[str] | str) -> tuple[dict, dict[
             why = _why_not_controlled(nodes[jid], nodes[jid].getType())
             if why is not None:
                 raise ScenarioError(f"junctions: {jid!r} cannot be controlled: {why}")
-        return {j: _junction_model(nodes[j], ring_edges) for j in junction_ids}, {}
+        chosen = {j: _junction_model(nodes[j], ring_edges) for j in junction_ids}
+        return _with_feeders(chosen, nodes), {}
     chosen, skipped = {}, {}
     for jid in sorted(nodes):
         node = nodes[jid]
@@ -116,6 +151,7 @@ def _select(net, path: Path, junction_ids: list[str] | str) -> tuple[dict, dict[
             chosen[jid] = model
         else:
             skipped[jid] = why
+    chosen = _with_feeders(chosen, nodes)
     if not chosen:
         raise ScenarioError(
             f"network: {path} has no junction the controller can take over "
