@@ -95,3 +95,20 @@ def test_resume_reruns_what_an_edited_base_file_changed(tmp_path):
     assert second["vehicles_planned"].iloc[0] > 2 * first["vehicles_planned"].iloc[0]
     summary = json.loads((out / "runs" / second["key"].iloc[0] / "summary.json").read_text())
     assert summary["vehicles_planned"] == second["vehicles_planned"].iloc[0]
+
+
+def test_the_digest_follows_the_content_of_route_files(tmp_path, scenario_file):
+    from gameplan_sumo.config import load_scenario
+    from gameplan_sumo.run.identity import scenario_digest
+
+    routes = tmp_path / "mine.rou.xml"
+    routes.write_text(
+        '<routes><vehicle id="a" depart="0"><route edges="W2C C2E"/></vehicle></routes>'
+    )
+    path = scenario_file(
+        "schema_version: 1\nnetwork: intersection\n"
+        "demand: {mode: routes, route_files: [mine.rou.xml]}\n"
+    )
+    before = scenario_digest(load_scenario(path))
+    routes.write_text(routes.read_text().replace('depart="0"', 'depart="5"'))
+    assert scenario_digest(load_scenario(path)) != before

@@ -39,6 +39,9 @@ def scenario_digest(scenario: Scenario, net_path: Path | None = None) -> str:
     data = scenario.to_dict()
     data.pop("name", None)
     doc = {"scenario": data, "network": file_digest(net), "version": __version__}
+    route_files = getattr(scenario.demand, "route_files", None) or []
+    if route_files:  # demand read from the user's route files: their content counts
+        doc["demand.route_files"] = [_extra_digest(scenario, p) for p in route_files]
     for key in ("route-files", "additional-files"):
         if key in scenario.sumo.options:  # extra inputs count by their content too
             doc[key] = [

@@ -73,8 +73,8 @@ class PreparedRun:
             "route-files": ROUTES,
             "additional-files": ADDITIONAL,
             "begin": "0",
-            "end": f"{self.end_s:g}",
-            "step-length": f"{s.step_length_s:g}",
+            "end": f"{self.end_s:.10g}",  # :g keeps 6 digits: 1209600 became 1.2096e+06
+            "step-length": f"{s.step_length_s:.10g}",
             "seed": str(s.seed),
             "collision.check-junctions": "true",
             "collision.action": "warn",

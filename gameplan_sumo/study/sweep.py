@@ -35,7 +35,7 @@ from ..run.files import (
     write_json,
     write_parquet,
 )
-from ..run.identity import file_digest
+from ..run.identity import scenario_digest
 from ..sumo.backend import SumoStartError
 from ..sumo.networks import resolve_network
 from .pool import ExecutorFactory
@@ -43,9 +43,10 @@ from .pool import ExecutorFactory
 
 def content_key(scenario: Scenario, block: str = "") -> str:
     """A run's key: its resolved scenario, block and package version (``run_key``) and the
-    content of its network file, so an edited base file or network never reuses results."""
+    content of its input files (network, route files; ``run.identity``), so an edited base
+    file, network or route file never reuses results."""
     net = resolve_network(scenario.network, scenario.base_dir)
-    return run_key(scenario, block, extra=file_digest(net))
+    return run_key(scenario, block, extra=scenario_digest(scenario, net))
 
 
 def check_runs(sweep: Sweep) -> None:
