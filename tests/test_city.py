@@ -72,9 +72,14 @@ def test_gameplan_on_a_plain_grid(simulate, mixed_net, scenario_file):
         f"schema_version: 1\nnetwork: {mixed_net}\nduration_s: 300\n"
         "demand: {veh_per_hour: 20}\ndrivers: {aggressive_share: 0.33}\n"
     )
-    summary, _ = simulate(scenario, "strategy=gameplan")
+    summary, out = simulate(scenario, "strategy=gameplan")
     assert summary.vehicles_departed > 20 and summary.collisions == 0
     assert summary.vehicles_arrived == summary.vehicles_departed
+    table = pd.read_parquet(out / "junctions.parquet").set_index("junction")
+    assert set(table.index) == {"A1", "B0", "B2", "C1", "A0", "A2", "B1", "C0", "C2"}
+    assert table.loc["A1", "control"] == "controlled: gameplan" and table.loc["A1", "auctions"] > 0
+    assert table.loc["B1", "control"].startswith("left to SUMO: signalized")
+    assert table.loc[["A1", "B0", "B2", "C1"], "crossings"].sum() > 0
 
 
 SPILLBACK = """<routes>

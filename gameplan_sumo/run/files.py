@@ -39,6 +39,8 @@ CONSOLE_LOG = "sumo.console.log"
 #: Our results.
 VEHICLES = "vehicles.parquet"
 AUCTIONS = "auctions.parquet"
+#: One row per junction: how it was handled, crossings, collisions, deadlocks, auctions.
+JUNCTIONS = "junctions.parquet"
 CONFLICTS = "conflicts.parquet"
 SUMMARY = "summary.json"
 ERROR = "error.json"
@@ -60,6 +62,7 @@ RUN_FILES = (
     VEHICLES,
     AUCTIONS,
     CONFLICTS,
+    JUNCTIONS,
     SUMMARY,
     ERROR,
 )

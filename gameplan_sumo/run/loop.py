@@ -47,6 +47,7 @@ from .files import (
     CONSOLE_LOG,
     EDGEDATA,
     ERROR,
+    JUNCTIONS,
     RUN_FILES,
     SSM,
     STATISTICS,
@@ -59,6 +60,7 @@ from .files import (
     write_parquet,
 )
 from .identity import scenario_digest
+from .junctions import junction_table
 from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
 from .ssm import read_conflicts, safety_figures
@@ -289,6 +291,17 @@ def _summarise(
 
     control = None
     controller = state.controller
+    turns = controller if isinstance(controller, TurnOrderControl) else None
+    table = junction_table(
+        prep.network,
+        s.strategy,
+        crossings,
+        sim_hours,
+        pairs,
+        detector.events,
+        turns.events if turns else None,
+    )
+    write_parquet(out_dir / JUNCTIONS, table)
     if isinstance(controller, TurnOrderControl):
         defections = state.drivers.defections if state.drivers else []
         auctions = auction_records(

@@ -1,0 +1,87 @@
+"""One row per junction of a run (``junctions.parquet``), for city-scale what-ifs: how each
+junction was handled and what happened there."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from ..control.deadlock import DeadlockEvent
+from ..control.events import ControllerEvents
+from ..model.network import NetworkModel, internal_lane_junction
+from ..sumo.outputs import Collision
+
+COLUMNS = [
+    "junction",
+    "node_type",
+    "control",
+    "crossings",
+    "throughput_veh_h",
+    "collisions",
+    "deadlocks",
+    "auctions",
+    "mean_wait_s",
+]
+
+
+def junction_table(
+    network: NetworkModel,
+    strategy: str,
+    crossings: dict[str, int],
+    sim_hours: float,
+    collisions: Sequence[Collision],
+    deadlocks: Sequence[DeadlockEvent],
+    events: ControllerEvents | None,
+) -> pd.DataFrame:
+    """The observed junctions (under control unless the strategy is SUMO's own rules) and the
+    ones left to SUMO with the reason. ``collisions``: on the junction's internal lanes, from
+    SUMO's collision check; ``mean_wait_s``: from becoming an active agent to going, for
+    controlled runs [s]."""
+    on_junction: dict[str, int] = {}
+    for c in collisions:
+        jid = internal_lane_junction(c.lane)
+        if jid is not None:
+            on_junction[jid] = on_junction.get(jid, 0) + 1
+    locks: dict[str, int] = {}
+    for e in deadlocks:
+        locks[e.junction] = locks.get(e.junction, 0) + 1
+    auctions: dict[str, int] = {}
+    waits: dict[str, list[float]] = {}
+    if events is not None:
+        for a in events.auctions:
+            auctions[a.junction] = auctions.get(a.junction, 0) + 1
+        for entry in events.entries:
+            if entry.how != "unheld":
+                waits.setdefault(entry.junction, []).append(entry.go_s - entry.active_s)
+    how = f"controlled: {strategy}" if events is not None else "observed: SUMO's own rules"
+    rows = [
+        {
+            "junction": jid,
+            "node_type": j.node_type,
+            "control": how,
+            "crossings": crossings.get(jid, 0),
+            "throughput_veh_h": round(crossings.get(jid, 0) / sim_hours, 4),
+            "collisions": on_junction.get(jid, 0),
+            "deadlocks": locks.get(jid, 0),
+            "auctions": auctions.get(jid, 0) if events is not None else np.nan,
+            "mean_wait_s": round(float(np.mean(waits[jid])), 3) if waits.get(jid) else np.nan,
+        }
+        for jid, j in sorted(network.junctions.items())
+    ]
+    rows += [
+        {
+            "junction": jid,
+            "node_type": "",
+            "control": f"left to SUMO: {why}",
+            "crossings": np.nan,
+            "throughput_veh_h": np.nan,
+            "collisions": on_junction.get(jid, 0),
+            "deadlocks": np.nan,
+            "auctions": np.nan,
+            "mean_wait_s": np.nan,
+        }
+        for jid, why in sorted(network.skipped_junctions.items())
+    ]
+    return pd.DataFrame(rows, columns=COLUMNS)
