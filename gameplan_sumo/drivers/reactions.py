@@ -105,6 +105,7 @@ class Drivers:
         self.zones = zones
         self.defect = defect
         self.strategic_range_m = strategic_range_m
+        self._any_strategic = any(d.strategic for d in self._drivers.values())
         self.complying: set[str] = set()
         self.defections: list[Defection] = []
         #: Drivers currently held (with a waiting time running).
@@ -115,8 +116,10 @@ class Drivers:
         self._entered: dict[str, set[str]] = {j: set() for j in zones.junction_ids}
 
     def step(self, snap: Snapshot, controller: TurnOrderControl) -> list[Command]:
-        traffic = self.zones.traffic(snap)
         cmds = self._comply(snap, controller)
+        if not (self.defect or self._any_strategic):
+            return cmds  # full compliance and nobody gaming: nothing to perceive
+        traffic = self.zones.traffic(snap)
         cmds += self._strategic(snap, traffic)
         if self.defect:
             self._perceive(snap, traffic, controller)
