@@ -43,10 +43,12 @@ class DeadlockDetector:
     standstill_s: float = 30.0
     speed_threshold_m_s: float = 0.1
     zone_length_m: float = 50.0
+    #: The run's shared active-agent index (built here from the settings above if not given).
+    index: ActiveAgentIndex | None = None
     events: list[DeadlockEvent] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self._index = ActiveAgentIndex(self.junctions.values(), self.zone_length_m)
+        self._index = self.index or ActiveAgentIndex(self.junctions.values(), self.zone_length_m)
         self._state = {j: _JunctionState() for j in self.junctions}
 
     def update(self, snap: Snapshot) -> list[DeadlockEvent]:

@@ -41,6 +41,7 @@ class ActiveAgentIndex:
             for j in junctions
             for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
         }
+        self._last: tuple[Snapshot, dict[str, JunctionTraffic]] | None = None
         #: node between a feeder and a short approach -> the junction it leads to
         self._transit: dict[str, str] = {}
         for j in junctions:
@@ -64,7 +65,15 @@ class ActiveAgentIndex:
         return max(on_lane, key=lambda i: pos[i])
 
     def traffic(self, snapshot: Snapshot) -> dict[str, JunctionTraffic]:
-        """Junction id -> its vehicles on incoming and internal lanes."""
+        """Junction id -> its vehicles on incoming and internal lanes (computed once per
+        snapshot: everyone who shares this index in a step shares the pass)."""
+        if self._last is not None and self._last[0] is snapshot:
+            return self._last[1]
+        out = self._traffic(snapshot)
+        self._last = (snapshot, out)
+        return out
+
+    def _traffic(self, snapshot: Snapshot) -> dict[str, JunctionTraffic]:
         out = {jid: JunctionTraffic() for jid in self.junction_ids}
         for i, lane in enumerate(snapshot.lane):
             hit = self.lanes.get(lane)

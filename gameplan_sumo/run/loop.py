@@ -186,10 +186,10 @@ class RunState:
 
 
 def _build_controller(
-    prep: PreparedRun, make_controller: ControllerFactory
+    prep: PreparedRun, make_controller: ControllerFactory, zones: ActiveAgentIndex
 ) -> tuple[Controller | None, Drivers | None]:
     """The strategy's controller (None: SUMO's own rules) and, when it orders turns, the
-    simulated drivers who react to it."""
+    simulated drivers who react to it (seeing the junctions through ``zones``)."""
     s = prep.scenario
     context = StrategyContext(
         network=prep.network,
@@ -207,7 +207,7 @@ def _build_controller(
         s.incentive,
         s.seeds.rng("humans"),
         s.step_length_s,
-        ActiveAgentIndex(prep.network.junctions.values(), s.control.zone_length_m),
+        zones,
         defect=s.compliance == "incentive",
         strategic_range_m=s.drivers.strategic_range_m,
     )
@@ -226,12 +226,14 @@ def _simulate(
     s = prep.scenario
     if s.speed_limit_m_s is not None:
         sim.set_speed_limit(prep.network.normal_edges, s.speed_limit_m_s)
-    controller, drivers = _build_controller(prep, make_controller)
+    zones = ActiveAgentIndex(prep.network.junctions.values(), s.control.zone_length_m)
+    controller, drivers = _build_controller(prep, make_controller, zones)
     detector = DeadlockDetector(
         prep.network.junctions,
         s.deadlock_standstill_s,
         s.deadlock.speed_threshold_m_s,
         s.control.zone_length_m,
+        index=zones,
     )
     state = RunState(detector, 0.0, controller, drivers)
     last_depart = max((v.depart_s for v in prep.vehicles), default=0.0)
