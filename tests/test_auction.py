@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gameplan_sumo.behavior import rank_descending
 from gameplan_sumo.control.auction import (
     position_payments,
     run_auction,
@@ -78,3 +79,21 @@ def test_ties_are_seeded():
     orders = [run_auction(bids, np.random.default_rng(s)).order for s in range(20)]
     assert orders[0] == run_auction(bids, np.random.default_rng(0)).order
     assert len(set(orders)) > 1
+
+
+def test_small_auctions_match_the_array_formulas_to_the_bit():
+    """Auctions of up to 8 agents take a plain-Python path: same order (tie-breaks drawn
+    from the same stream), same payments, bit for bit, as the numpy formulas."""
+    draw = np.random.default_rng(11)
+    for trial in range(2000):
+        n = int(draw.integers(1, 9))
+        values = draw.choice([0.0, 0.5, 2.0], n) if trial % 2 else draw.random(n) * 3
+        bids = {f"v{k}": float(x) for k, x in enumerate(values)}
+        seed = int(draw.integers(1 << 30))
+        fast = run_auction(bids, np.random.default_rng(seed))
+        rank = rank_descending(values, np.random.default_rng(seed))
+        alpha = slot_qualities(n)
+        assert fast.order == tuple(f"v{k}" for k in rank)
+        assert fast.bids.tolist() == values[rank].tolist()
+        assert fast.slot_quality.tolist() == alpha.tolist()
+        assert fast.payments.tolist() == position_payments(values[rank], alpha).tolist()

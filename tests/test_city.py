@@ -7,7 +7,9 @@ import subprocess
 
 import pandas as pd
 import pytest
+from click.testing import CliRunner
 
+from gameplan_sumo.cli import main
 from gameplan_sumo.model.errors import ScenarioError
 from gameplan_sumo.sumo.binaries import binary
 from gameplan_sumo.sumo.netread import load_network_model, read_sumo_net
@@ -80,6 +82,14 @@ def test_gameplan_on_a_plain_grid(simulate, mixed_net, scenario_file):
     assert table.loc["A1", "control"] == "controlled: gameplan" and table.loc["A1", "auctions"] > 0
     assert table.loc["B1", "control"].startswith("left to SUMO: signalized")
     assert table.loc[["A1", "B0", "B2", "C1"], "crossings"].sum() > 0
+    assert (table["conflicts"] >= 0).all(), "serious SSM conflicts counted per junction"
+    # the map of the run, coloured by a junction metric and by an edge measure
+    for metric in ("mean_wait_s", "timeLoss"):
+        result = CliRunner().invoke(main, ["map", str(out), "--metric", metric])
+        assert result.exit_code == 0, result.output
+        assert (out / f"map_{metric}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = CliRunner().invoke(main, ["map", str(out), "--metric", "speediness"])
+    assert bad.exit_code == 2 and "metric: unknown 'speediness'" in bad.output
 
 
 SPILLBACK = """<routes>

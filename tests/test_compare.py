@@ -89,3 +89,23 @@ def test_ssm_conflicts_are_pairs_with_their_worst_values(tmp_path):
     assert figures.ttc_conflicts_per_1000_veh == 10.0 and figures.min_ttc_s == 0.9
     ET.parse(path)  # the fixture is what SUMO 1.28 writes (checked against a real run)
     assert safety_figures(read_conflicts(tmp_path / "absent.xml"), 10).min_ttc_s is None
+
+
+def test_serious_conflicts_are_placed_at_the_nearest_junction_within_reach(tmp_path):
+    from gameplan_sumo.run.junctions import conflicts_at_junctions
+    from gameplan_sumo.sumo.geometry import NetworkGeometry
+
+    path = tmp_path / "ssm.xml"
+    path.write_text(
+        SSM_LOG.replace('position="0,0" type="3"', 'position="98,3" type="3"').replace(
+            'position="0,0" type="2" value="2.50"', 'position="1,1" type="2" value="2.50"'
+        )
+    )
+    conflicts = read_conflicts(path)
+    ab = conflicts[conflicts["vehicle_b"] == "b"].iloc[0]
+    assert (ab["x_m"], ab["y_m"]) == (98.0, 3.0), "where the minimum TTC was seen"
+    geometry = NetworkGeometry(edges={}, junctions={"J0": (0.0, 0.0), "J1": (100.0, 0.0)})
+    # a-b is serious (TTC 0.9 s) and 3.6 m from J1; a-c (TTC 2.5 s) is not serious
+    assert conflicts_at_junctions(conflicts, geometry) == {"J1": 1}
+    far = NetworkGeometry(edges={}, junctions={"J0": (0.0, 0.0), "J9": (500.0, 0.0)})
+    assert conflicts_at_junctions(conflicts, far) == {}, "nothing within 25 m"

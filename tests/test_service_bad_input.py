@@ -149,6 +149,11 @@ REGISTRATIONS = {
         403,
         "net_file",
     ),
+    "net file with a NUL character (found by the fuzzer)": (
+        {"area": "y", "net_file": "a\u0000.net.xml", "junction_ids": ["C"]},
+        422,
+        "net_file",
+    ),
 }
 
 

@@ -48,15 +48,21 @@ PHASES = (
 
 
 class PhaseTimer:
-    """Wraps the phase methods; adds up their wall time once the clock passes ``warmup_s``."""
+    """Wraps the phase methods; adds up their wall time once the clock passes ``warmup_s``.
 
-    def __init__(self, warmup_s: float) -> None:
+    The run's wall time is the whole step loop (from one SUMO step to the next: everything the
+    run does per step, the deadlock detector and bookkeeping included), not a sum of phases.
+    """
+
+    def __init__(self, warmup_s: float, clock: Callable[[], float] = time.perf_counter) -> None:
         self.warmup_s = warmup_s
+        self.clock = clock
         self.totals: dict[str, float] = defaultdict(float)
         self.sim_time_s = 0.0
         self.steps = 0
         self.vehicles = 0
         self._saved: list[tuple[type, str, Callable]] = []
+        self._loop_started: float | None = None
 
     def __enter__(self) -> PhaseTimer:
         for cls, name, phase in PHASES:
@@ -73,7 +79,11 @@ class PhaseTimer:
         timer = self
 
         def timed(obj, *args, **kwargs):
-            started = time.perf_counter()
+            started = timer.clock()
+            if phase == "SUMO step":
+                if timer._loop_started is not None and timer.sim_time_s >= timer.warmup_s:
+                    timer.totals["step loop"] += started - timer._loop_started
+                timer._loop_started = started
             result = original(obj, *args, **kwargs)
             if phase == "state read":
                 timer.sim_time_s = result.time_s
@@ -81,22 +91,24 @@ class PhaseTimer:
                     timer.steps += 1
                     timer.vehicles += len(result)
             if timer.sim_time_s >= timer.warmup_s:
-                timer.totals[phase] += time.perf_counter() - started
+                timer.totals[phase] += timer.clock() - started
             return result
 
         return timed
 
     @property
     def total_s(self) -> float:
-        """Wall time of the measured steps (phases that nest are counted once)."""
-        t = self.totals
-        return (
-            t["SUMO step"]
-            + t["state read"]
-            + t["controller (incl. profiles)"]
-            + t["simulated drivers"]
-            + t["apply commands"]
-        )
+        """Wall time of the measured steps: the whole step loop."""
+        return self.totals["step loop"]
+
+    @property
+    def breakdown(self) -> dict[str, float]:
+        """Phase -> wall time [s]; "other" is the loop's time outside the timed phases
+        (deadlock detection, observers, bookkeeping)."""
+        t = {k: v for k, v in self.totals.items() if k != "step loop"}
+        nested = t.get("profiles", 0.0)  # inside the controller's time
+        t["other (deadlock detector, bookkeeping)"] = self.total_s - (sum(t.values()) - nested)
+        return t
 
 
 def build_grid(nx: int, ny: int, folder: Path) -> Path:
@@ -141,7 +153,8 @@ def measure(net: Path, strategy: str, backend: str, rate: float, args, out: Path
         ],
     )
     prep = prepare_run(scenario)
-    with PhaseTimer(args.warmup) as timer:
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
+    with PhaseTimer(args.warmup, clock) as timer:
         run(prep, out, backend=backend)
     return timer
 
@@ -156,6 +169,13 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--traci-at", type=int, default=3000, help="also TraCI at this size (0: no)")
     ap.add_argument("--ratio-at", type=int, default=3000)
+    ap.add_argument(
+        "--clock",
+        choices=("wall", "cpu"),
+        default="wall",
+        help="wall: elapsed time (the result); cpu: this process's CPU time, steadier on a "
+        "busy machine, for comparing code changes (libsumo only: TraCI's SUMO is another process)",
+    )
     args = ap.parse_args()
     nx, ny = (int(x) for x in args.grid.lower().split("x"))
     print(f"SUMO {sumo_version()}, grid {nx}x{ny} right_before_left, full compliance, step 0.5 s")
@@ -171,7 +191,7 @@ def main() -> None:
         for n in args.vehicles:
             rate = n / entries / ((args.warmup + args.duration) / 3600.0)
             cases = [("sumo", "libsumo"), ("gameplan", "libsumo")]
-            if n == args.traci_at:
+            if n == args.traci_at and args.clock == "wall":
                 cases.append(("gameplan", "traci"))
             results: dict[tuple[str, str], list[PhaseTimer]] = defaultdict(list)
             for k in range(args.repeats):
@@ -194,9 +214,12 @@ def main() -> None:
                     f"  {strategy:<9} {backend:<8} {wall:8.2f} s  ratio {wall / base:5.2f}  "
                     f"{1000 * wall / max(sample.steps, 1):7.2f} ms/step"
                 )
-            for phase, total in sorted(sample.totals.items(), key=lambda kv: -kv[1]):
+            native = results[("sumo", "libsumo")][0].breakdown
+            print(f"    {'phase':<40} {'gameplan':>9} {'x sumo':>7} {'sumo':>9}")
+            for phase, total in sorted(sample.breakdown.items(), key=lambda kv: -kv[1]):
                 print(
-                    f"    gameplan/libsumo {phase:<28} {total:7.2f} s  {total / base:5.2f} x sumo"
+                    f"    {phase:<40} {total:8.2f}s {total / base:7.2f} "
+                    f"{native.get(phase, 0.0):8.2f}s"
                 )
             if ("gameplan", "traci") in walls:
                 traci = walls[("gameplan", "traci")] / walls[("gameplan", "libsumo")]

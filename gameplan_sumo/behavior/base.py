@@ -19,7 +19,8 @@ INDICATORS = ("overtaking", "overspeeding", "closeness_trend", "lane_change", "w
 
 @dataclass(frozen=True)
 class ProfileScores:
-    """zeta per vehicle at one step, aligned with the snapshot's ``ids``.
+    """zeta per vehicle at one step, aligned with ``ids``: the snapshot's vehicles, or the
+    ones asked for (``rows``).
 
     ``observed_s`` is how long each vehicle has been observed, capped at the window [s];
     a vehicle is fully scored once ``observed_s`` reaches the window.
@@ -58,7 +59,10 @@ def context_for(
 class BehaviorProfile(Protocol):
     name: str
 
-    def update(self, snapshot: Snapshot) -> ProfileScores: ...
+    def update(self, snapshot: Snapshot, rows: np.ndarray | None = None) -> ProfileScores:
+        """Add the snapshot to every vehicle's history; score the vehicles at ``rows``
+        (indices into the snapshot; None: all of them)."""
+        ...
 
 
 _PROFILES: dict[str, Callable[..., BehaviorProfile]] = {}

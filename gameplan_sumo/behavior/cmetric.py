@@ -206,7 +206,7 @@ class CMetricProfile:
         self.limits = context.lane_speed_m_s
         self.overspeed_threshold = config.overspeed_threshold
 
-    def update(self, snap: Snapshot) -> ProfileScores:
+    def update(self, snap: Snapshot, rows: np.ndarray | None = None) -> ProfileScores:
         pairs = neighbour_pairs(snap.x_m, snap.y_m, self.radius_m)
         slots, gone = self.window.align(snap.ids)
         self.memory.forget(gone)
@@ -218,9 +218,11 @@ class CMetricProfile:
             closeness=closeness(len(snap), pairs),
             speed_ratio=snap.speed_m_s / limit,
         )
-        return self._score(snap, slots)
+        if rows is None:
+            return self._score(snap.time_s, snap.ids, slots)
+        return self._score(snap.time_s, tuple(snap.ids[i] for i in rows), slots[rows])
 
-    def _score(self, snap: Snapshot, slots: np.ndarray) -> ProfileScores:
+    def _score(self, time_s: float, ids: tuple[str, ...], slots: np.ndarray) -> ProfileScores:
         d, d_valid = self.window.window(slots, "degree")
         c, c_valid = self.window.window(slots, "closeness")
         r, r_valid = self.window.window(slots, "speed_ratio")
@@ -238,7 +240,7 @@ class CMetricProfile:
         )
         zeta = sum(self.weights[k] * ind[k] / self.scales[k] for k in INDICATORS)
         observed = self.window.samples(slots) * self.dt
-        return ProfileScores(snap.time_s, snap.ids, np.asarray(zeta, dtype=float), observed, ind)
+        return ProfileScores(time_s, ids, np.asarray(zeta, dtype=float), observed, ind)
 
 
 @register_profile("cmetric-graph")

@@ -28,18 +28,21 @@ class SpeedRatioProfile:
             max(2, int(round(config.window_s / self.dt))), ("ratio", "on_lane")
         )
 
-    def update(self, snap: Snapshot) -> ProfileScores:
+    def update(self, snap: Snapshot, rows: np.ndarray | None = None) -> ProfileScores:
         slots, _gone = self.window.align(snap.ids)
         limit = np.array([self.limits.get(lane, np.nan) for lane in snap.lane], dtype=float)
         on_lane = ~np.isnan(limit)
         ratio = np.where(on_lane, snap.speed_m_s / np.where(on_lane, limit, 1.0), 0.0)
         self.window.push(slots, ratio=ratio, on_lane=on_lane.astype(float))
+        ids = snap.ids
+        if rows is not None:
+            ids, slots = tuple(snap.ids[i] for i in rows), slots[rows]
         r, valid = self.window.window(slots, "ratio")
         w, _ = self.window.window(slots, "on_lane")
         w = w * valid
         n = w.sum(axis=1)
         return ProfileScores(
-            snap.time_s, snap.ids, self._combine(r, w, n), self.window.samples(slots) * self.dt
+            snap.time_s, ids, self._combine(r, w, n), self.window.samples(slots) * self.dt
         )
 
     @staticmethod

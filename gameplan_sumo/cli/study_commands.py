@@ -17,6 +17,7 @@ from ..study.compare import (
     default_compare_folder,
     run_compare,
 )
+from ..study.network_map import draw_network_map
 from ..study.profile_eval import evaluate
 from ..study.report import write_report
 from ..study.sweep import SweepInterrupted, load_checked_sweep, run_sweep
@@ -174,6 +175,27 @@ def report(folder: Path) -> None:
         click.echo(f"warning: {warning}", err=True)
     for path in written.files:
         click.echo(str(path))
+
+
+@main.command("map")
+@click.argument("run_dir", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option(
+    "--metric",
+    default="mean_wait_s",
+    show_default=True,
+    help="A junction metric (collisions, conflicts, deadlocks, auctions, crossings, "
+    "throughput_veh_h, mean_wait_s: at the nodes) or a SUMO edge measure (timeLoss, "
+    "waitingTime, density, occupancy, speed, speedRelative, entered, traveltime: on the edges).",
+)
+@click.option(
+    "--out", type=click.Path(dir_okay=False, path_type=Path), help="PNG [RUN_DIR/map_METRIC.png]."
+)
+def map_command(run_dir: Path, metric: str, out: Path | None) -> None:
+    """A map of one run's network, coloured by METRIC (a PNG)."""
+    try:
+        click.echo(str(draw_network_map(run_dir, metric, out)))
+    except ScenarioError as exc:
+        fail(str(exc))
 
 
 @main.command("profile-eval")

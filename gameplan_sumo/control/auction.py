@@ -61,11 +61,37 @@ def run_auction(bids: Mapping[str, float], rng: np.random.Generator) -> AuctionR
     """Allocate turns by descending bid (random, seeded tie-breaks) and compute payments."""
     agents = list(bids)
     values = np.array([bids[a] for a in agents], dtype=float)
+    if 0 < len(agents) <= _SMALL and not np.isnan(values).any():
+        return _small_auction(agents, values.tolist(), rng)
     rank = rank_descending(values, rng) if len(agents) else np.zeros(0, dtype=int)
     order = tuple(agents[i] for i in rank)
     sorted_bids = values[rank]
     alpha = slot_qualities(len(order))
     return AuctionResult(order, sorted_bids, alpha, position_payments(sorted_bids, alpha))
+
+
+#: Auctions up to this many agents (nearly all of them) are run in plain Python.
+_SMALL = 8
+
+
+def _small_auction(
+    agents: list[str], values: list[float], rng: np.random.Generator
+) -> AuctionResult:
+    """:func:`run_auction` without numpy's per-call overhead: the same tie-break draws and
+    the same floating-point operations in the same order, so the same result to the bit."""
+    ties = rng.random(len(values)).tolist()
+    rank = sorted(range(len(values)), key=lambda k: (-values[k], ties[k]))
+    b = [values[k] for k in rank]
+    n = len(b)
+    alpha = [1.0 / j for j in range(1, n + 1)] + [0.0]
+    payments = [0.0] * n
+    total = 0.0
+    for j in range(n - 1, -1, -1):  # p_i = sum_{j >= i} b_{j+1} (alpha_j - alpha_{j+1})
+        total += (b[j + 1] if j + 1 < n else 0.0) * (alpha[j] - alpha[j + 1])
+        payments[j] = total
+    return AuctionResult(
+        tuple(agents[k] for k in rank), np.array(b), np.array(alpha[:n]), np.array(payments)
+    )
 
 
 def utilities(result: AuctionResult, valuations: Mapping[str, float]) -> np.ndarray:

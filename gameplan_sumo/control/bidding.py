@@ -49,7 +49,7 @@ class ProfileBids:
         self.memory = memory
 
     def observe(self, snap: Snapshot) -> None:
-        self.memory.update(snap, self.profile.update(snap))
+        self.memory.observe(snap, self.profile)
 
     def bids(self, junction, agents, queued, zone_entry_s, now_s):
         return {a: self.memory.bid(a) for a in agents}

@@ -50,28 +50,35 @@ class DeadlockDetector:
     def __post_init__(self) -> None:
         self._index = self.index or ActiveAgentIndex(self.junctions.values(), self.zone_length_m)
         self._state = {j: _JunctionState() for j in self.junctions}
+        #: Junctions falling quiet or deadlocked (the others have nothing to update).
+        self._watched: set[str] = set()
+        self._order = {jid: k for k, jid in enumerate(self._state)}
 
     def update(self, snap: Snapshot) -> list[DeadlockEvent]:
         """Advance to ``snap``; return the deadlocks first detected at this step."""
-        moving_inside: set[str] = set()
-        for i, lane in enumerate(snap.lane):
-            if snap.speed_m_s[i] > self.speed_threshold_m_s:
-                jid = internal_lane_junction(lane)
-                if jid is not None:
-                    moving_inside.add(jid)
+        threshold = self.speed_threshold_m_s
+        moving = (snap.speed_m_s > threshold).tolist()
+        moving_inside = {
+            internal_lane_junction(lane)
+            for lane, m in zip(snap.lane, moving, strict=True)
+            if m and lane[:1] == ":"
+        }
         leads = self._index.leads(snap)
+        speed = snap.speed_m_s
         new = []
-        for jid, state in self._state.items():
-            standing = [
-                i for i in leads.get(jid, ()) if snap.speed_m_s[i] <= self.speed_threshold_m_s
-            ]
+        candidates = self._watched.union(leads).intersection(self._order)
+        for jid in sorted(candidates, key=self._order.__getitem__):
+            state = self._state[jid]
+            standing = [i for i in leads.get(jid, ()) if speed[i] <= threshold]
             quiet = len(standing) >= 2 and jid not in moving_inside
             if not quiet:
                 if state.open_event is not None:
                     state.open_event.end_s = snap.time_s
                     state.open_event = None
                 state.quiet_since = None
+                self._watched.discard(jid)
                 continue
+            self._watched.add(jid)
             if state.quiet_since is None:
                 state.quiet_since = snap.time_s
             if state.open_event is None and snap.time_s - state.quiet_since >= self.standstill_s:

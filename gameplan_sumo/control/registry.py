@@ -14,6 +14,7 @@ from typing import Protocol
 import numpy as np
 
 from ..behavior import BehaviorConfig, ProfileContext
+from ..model.agents import ActiveAgentIndex
 from ..model.commands import Command
 from ..model.network import NetworkModel
 from ..model.snapshot import Snapshot
@@ -38,6 +39,15 @@ class StrategyContext:
     behavior: BehaviorConfig
     profile_context: ProfileContext
     rng: np.random.Generator
+    #: The run's shared active-agent index (one pass over each snapshot for everyone who
+    #: shares it); None: the controller builds its own from ``network`` and ``control``.
+    zones: ActiveAgentIndex | None = None
+
+    def agent_index(self) -> ActiveAgentIndex:
+        """The shared index, or a new one for this network and zone length."""
+        if self.zones is not None:
+            return self.zones
+        return ActiveAgentIndex(self.network.junctions.values(), self.control.zone_length_m)
 
 
 StrategyFactory = Callable[[StrategyContext], Controller | None]

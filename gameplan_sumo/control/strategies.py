@@ -6,7 +6,6 @@ import numpy as np
 
 from ..behavior import make_profile
 from ..behavior.bids import BidMemory
-from ..model.agents import ActiveAgentIndex
 from .bidding import Bidder, EconomicBids, FifoBids, ProfileBids, RandomBids
 from .registry import StrategyContext, register_strategy
 from .turns import TurnController
@@ -19,7 +18,15 @@ def _native_right_of_way(_ctx: StrategyContext) -> None:
 
 
 def _turn_controller(ctx: StrategyContext, name: str, bidder: Bidder) -> TurnController:
-    return TurnController(ctx.network.junctions, bidder, name, ctx.control, ctx.concurrent, ctx.rng)
+    return TurnController(
+        ctx.network.junctions,
+        bidder,
+        name,
+        ctx.control,
+        ctx.concurrent,
+        ctx.rng,
+        index=ctx.agent_index(),
+    )
 
 
 @register_strategy("gameplan")
@@ -27,8 +34,8 @@ def _gameplan(ctx: StrategyContext) -> TurnController:
     """GamePlan: the position auction with bid = the behaviour profile's zeta."""
     b = ctx.behavior
     profile = make_profile(b.profile, b, ctx.profile_context)
-    zones = ActiveAgentIndex(ctx.network.junctions.values(), ctx.control.zone_length_m)
-    return _turn_controller(ctx, "gameplan", ProfileBids(profile, BidMemory(b.bid_memory, zones)))
+    memory = BidMemory(b.bid_memory, ctx.agent_index())
+    return _turn_controller(ctx, "gameplan", ProfileBids(profile, memory))
 
 
 @register_strategy("fifo")

@@ -76,6 +76,7 @@ class TurnController:
         settings: ControlConfig,
         concurrent: bool,
         rng: np.random.Generator,
+        index: ActiveAgentIndex | None = None,
     ) -> None:
         self.bidder = bidder
         self.strategy = strategy
@@ -83,7 +84,8 @@ class TurnController:
         self.concurrent = concurrent
         self.rng = rng
         self.junctions = {jid: _Junction(j) for jid, j in junctions.items()}
-        self.agents_index = ActiveAgentIndex(junctions.values(), settings.zone_length_m)
+        #: Where the agents are (the run's shared index, or one of its own).
+        self.agents_index = index or ActiveAgentIndex(junctions.values(), settings.zone_length_m)
         self._lane = self.agents_index.lanes
         #: Own length of every lane a hold may be placed on (incoming lanes, feeders) [m].
         self._own_length = {
@@ -195,24 +197,29 @@ class TurnController:
                 j.last_progress_s = now
                 self._log_crossing(j, v, now, "unheld")
         # 3. holds, zone entries, active agents
-        index = self.agents_index
+        zone, ids, pos, nxt = (
+            self.agents_index.zone_length_m,
+            snap.ids,
+            snap.lane_pos_m,
+            snap.next_edge,
+        )
+        released, held, zone_entry = j.released, j.held, j.zone_entry_s
         leads: dict[str, int] = {}
         for lane, idx in on_lanes.items():
             flowing = lane in model.flowing_lanes
-            lead = index.lead(snap, idx)
+            stop_line = self._lane[lane][1]
             for i in idx:
-                v = snap.ids[i]
-                if v in j.released:
+                v = ids[i]
+                if v in released:
                     continue
-                if index.in_zone(lane, snap.lane_pos_m[i]):
-                    j.zone_entry_s.setdefault(v, now)
-                if not flowing and v not in j.held:
-                    cmds.append(
-                        self._hold(model, v, lane, snap.next_edge[i] if snap.next_edge else "")
-                    )
-                    j.held.add(v)
-            v = snap.ids[lead]
-            if v not in j.released and index.in_zone(lane, snap.lane_pos_m[lead]):
+                if stop_line - pos[i] <= zone:
+                    zone_entry.setdefault(v, now)
+                if not flowing and v not in held:
+                    cmds.append(self._hold(model, v, lane, nxt[i] if nxt else ""))
+                    held.add(v)
+            lead = traffic.leads[lane]
+            v = ids[lead]
+            if v not in released and stop_line - pos[lead] <= zone:
                 leads[v] = lead
                 j.active_since.setdefault(v, now)
         # 4. a new auction when the set of active agents changes
@@ -306,11 +313,14 @@ class TurnController:
         if j.result is None:
             return cmds
         pending = [v for v in j.result.order if v in leads and v not in j.released]
+        if not pending and not j.slowed:
+            return cmds
+        links = {v: self._movement(j, snap, leads[v]) for v in pending}
         ahead: list[int | None] = []  # movements of agents ahead in the order still waiting
         held_ahead: list[int | None] = []  # ...of those, the held (not flowing) ones
         for v in pending:
             i = leads[v]
-            link = self._movement(j, snap, i)
+            link = links[v]
             busy = list(j.released.values())
             if snap.lane[i] in j.model.flowing_lanes:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
@@ -332,14 +342,11 @@ class TurnController:
             else:
                 ahead.append(link)
                 held_ahead.append(link)
-        waiting = [
-            v
-            for v in pending
-            if v in j.held and self.box.has_room(j.model, self._movement(j, snap, leads[v]))
-        ]
-        if waiting and now - j.last_progress_s >= s.watchdog_s:
-            v = waiting[0]
-            cmds += self._go(j, v, self._movement(j, snap, leads[v]), now, forced=True)
+        if now - j.last_progress_s >= s.watchdog_s:
+            waiting = [v for v in pending if v in j.held and self.box.has_room(j.model, links[v])]
+            if waiting:
+                v = waiting[0]
+                cmds += self._go(j, v, links[v], now, forced=True)
         for v in [v for v in j.slowed if v not in leads]:  # slowed vehicles that went on
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))

@@ -17,10 +17,13 @@ from .snapshot import Snapshot
 
 @dataclass
 class JunctionTraffic:
-    """The vehicles of one snapshot at one junction, as indices into the snapshot."""
+    """The vehicles of one snapshot at one junction, as indices into the snapshot (read
+    only: junctions without traffic share one empty instance)."""
 
     #: Incoming lane -> vehicles on it, in snapshot order.
     on_lanes: dict[str, list[int]] = field(default_factory=dict)
+    #: Incoming lane -> its vehicle nearest the stop line (the first one on a tie).
+    leads: dict[str, int] = field(default_factory=dict)
     #: Vehicles on the junction's internal lanes.
     inside: list[int] = field(default_factory=list)
     #: Vehicles crossing the node between a feeder and a short approach (on their way here).
@@ -41,6 +44,7 @@ class ActiveAgentIndex:
             for j in junctions
             for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
         }
+        self._junctions = frozenset(self.junction_ids)
         self._last: tuple[Snapshot, dict[str, JunctionTraffic]] | None = None
         #: node between a feeder and a short approach -> the junction it leads to
         self._transit: dict[str, str] = {}
@@ -74,17 +78,37 @@ class ActiveAgentIndex:
         return out
 
     def _traffic(self, snapshot: Snapshot) -> dict[str, JunctionTraffic]:
-        out = {jid: JunctionTraffic() for jid in self.junction_ids}
+        busy: dict[str, JunctionTraffic] = {}
+        pos, lanes, junctions = snapshot.lane_pos_m, self.lanes, self._junctions
         for i, lane in enumerate(snapshot.lane):
-            hit = self.lanes.get(lane)
+            hit = lanes.get(lane)
             if hit is not None:
-                out[hit[0]].on_lanes.setdefault(lane, []).append(i)
+                t = busy.get(hit[0])
+                if t is None:
+                    t = busy[hit[0]] = JunctionTraffic()
+                on_lane = t.on_lanes.get(lane)
+                if on_lane is None:
+                    t.on_lanes[lane] = [i]
+                    t.leads[lane] = i
+                else:
+                    on_lane.append(i)
+                    if pos[i] > pos[t.leads[lane]]:
+                        t.leads[lane] = i
                 continue
             jid = internal_lane_junction(lane)
-            if jid in out:
-                out[jid].inside.append(i)
-            elif jid in self._transit:
-                out[self._transit[jid]].in_transit.append(i)
+            if jid is None:
+                continue
+            if jid not in junctions:
+                jid = self._transit.get(jid)
+                if jid is None:
+                    continue
+                t = busy.get(jid) or busy.setdefault(jid, JunctionTraffic())
+                t.in_transit.append(i)
+            else:
+                t = busy.get(jid) or busy.setdefault(jid, JunctionTraffic())
+                t.inside.append(i)
+        out = dict.fromkeys(self.junction_ids, _NO_TRAFFIC)
+        out.update(busy)
         return out
 
     def leads(
@@ -94,11 +118,16 @@ class ActiveAgentIndex:
         without one are left out."""
         traffic = self.traffic(snapshot) if traffic is None else traffic
         out: dict[str, list[int]] = {}
+        pos, lanes, zone = snapshot.lane_pos_m, self.lanes, self.zone_length_m
         for jid, t in traffic.items():
-            for lane, on_lane in t.on_lanes.items():
-                i = self.lead(snapshot, on_lane)
-                if self.in_zone(lane, snapshot.lane_pos_m[i]):
-                    out.setdefault(jid, []).append(i)
-        for idx in out.values():
-            idx.sort()
+            if not t.leads:
+                continue
+            agents = [i for lane, i in t.leads.items() if lanes[lane][1] - pos[i] <= zone]
+            if agents:
+                agents.sort()
+                out[jid] = agents
         return out
+
+
+#: The traffic of every junction nobody is at (shared, never changed).
+_NO_TRAFFIC = JunctionTraffic()

@@ -9,6 +9,7 @@ it is an incomplete run (``error.json`` says why when the run failed).
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import sys
 import time
@@ -16,6 +17,8 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
+
+import pandas as pd
 
 from .. import __version__
 from ..behavior import context_for
@@ -30,6 +33,7 @@ from ..model.commands import CommandRefused
 from ..model.snapshot import Snapshot
 from ..sumo.backend import Backend, SumoStartError, make_backend
 from ..sumo.binaries import sumo_version
+from ..sumo.geometry import read_geometry
 from ..sumo.outputs import (
     junction_crossings,
     read_collisions,
@@ -60,10 +64,10 @@ from .files import (
     write_parquet,
 )
 from .identity import scenario_digest
-from .junctions import junction_table
+from .junctions import conflicts_at_junctions, junction_table
 from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
-from .ssm import read_conflicts, safety_figures
+from .ssm import read_conflicts, safety_figures, serious
 from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000
 
 ProgressCallback = Callable[[float, float], None]
@@ -125,7 +129,7 @@ def run(
         else:
             sim = make_backend(backend)
         try:
-            with _console_to(out_dir / CONSOLE_LOG):
+            with _console_to(out_dir / CONSOLE_LOG), _few_collections():
                 if attach_port is None:
                     sim.start(args, gui=gui)
                 state = _simulate(prep, sim, progress, observers, make_controller)
@@ -147,6 +151,12 @@ def run(
     return summary
 
 
+def _conflicts_at_junctions(conflicts: pd.DataFrame, net_path: Path) -> dict[str, int]:
+    if not serious(conflicts).any():
+        return {}
+    return conflicts_at_junctions(conflicts, read_geometry(net_path))
+
+
 def _raise_logged_errors(log: Path) -> None:
     """SUMO logs some errors and carries on (e.g. an unknown collision action falls back to
     the default): a run whose log has an error line has not run as asked."""
@@ -156,6 +166,21 @@ def _raise_logged_errors(log: Path) -> None:
             f"SUMO reported: {errors[0]}"
             + (f" (+{len(errors) - 1} more)" if len(errors) > 1 else "")
         )
+
+
+@contextlib.contextmanager
+def _few_collections() -> Iterator[None]:
+    """The step loop makes many small, short-lived objects and few reference cycles: the
+    cycle collector runs less often meanwhile (measured: about a third of the loop's own
+    bookkeeping time at city scale), and never walks the objects made before it."""
+    saved = gc.get_threshold()
+    gc.freeze()
+    gc.set_threshold(50_000, 20, 100)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*saved)
+        gc.unfreeze()
 
 
 @contextlib.contextmanager
@@ -198,6 +223,7 @@ def _build_controller(
         behavior=s.behavior,
         profile_context=context_for(prep.network, s.step_length_s, s.speed_limit_m_s),
         rng=s.seeds.rng("control"),
+        zones=zones,
     )
     controller = make_controller(s.strategy, context)
     if not isinstance(controller, TurnOrderControl):
@@ -294,6 +320,7 @@ def _summarise(
     control = None
     controller = state.controller
     turns = controller if isinstance(controller, TurnOrderControl) else None
+    conflicts = read_conflicts(out_dir / SSM) if prep.ssm else None
     table = junction_table(
         prep.network,
         s.strategy,
@@ -302,6 +329,7 @@ def _summarise(
         pairs,
         detector.events,
         turns.events if turns else None,
+        None if conflicts is None else _conflicts_at_junctions(conflicts, prep.net_path),
     )
     write_parquet(out_dir / JUNCTIONS, table)
     if isinstance(controller, TurnOrderControl):
@@ -317,8 +345,7 @@ def _summarise(
     departed = int(vehicles["departed"].sum())
     arrived = int(vehicles["arrived"].sum())
     safety = None
-    if prep.ssm:
-        conflicts = read_conflicts(out_dir / SSM)
+    if conflicts is not None:
         write_parquet(out_dir / CONFLICTS, conflicts)
         safety = safety_figures(conflicts, departed)
     return RunSummary(

@@ -27,6 +27,8 @@ CONFLICT_COLUMNS = [
     "min_ttc_s",
     "ttc_time_s",
     "pet_s",
+    "x_m",
+    "y_m",
 ]
 
 
@@ -57,12 +59,29 @@ def read_conflicts(path: Path) -> pd.DataFrame:
             if not math.isnan(ttc) and ttc < row.get("min_ttc_s", math.inf):
                 row["min_ttc_s"] = ttc
                 row["ttc_time_s"] = _value_of(ttc_el, "time")
+                row["x_m"], row["y_m"] = _position(ttc_el)
             if not math.isnan(pet):
                 row["pet_s"] = min(pet, row.get("pet_s", math.inf))
+                if "x_m" not in row:
+                    row["x_m"], row["y_m"] = _position(el.find("PET"))
             el.clear()
     return pd.DataFrame(list(pairs.values()), columns=CONFLICT_COLUMNS).astype(
         {c: float for c in CONFLICT_COLUMNS[2:]}
     )
+
+
+def _position(el: ET.Element | None) -> tuple[float, float]:
+    """Where SUMO saw the conflict's extreme value (network coordinates [m]; NaN if not)."""
+    try:
+        x, y = (float(v) for v in el.get("position", "").split(",")[:2])  # type: ignore[union-attr]
+    except (AttributeError, ValueError):
+        return math.nan, math.nan
+    return x, y
+
+
+def serious(conflicts: pd.DataFrame) -> pd.Series:
+    """Which conflicts are serious: TTC < 1.5 s or PET < 1 s."""
+    return (conflicts["min_ttc_s"] < TTC_CONFLICT_S) | (conflicts["pet_s"] < PET_CONFLICT_S)
 
 
 def _value_of(el: ET.Element | None, attr: str) -> float:

@@ -95,6 +95,8 @@ def network_of(
         raise ServiceError(422, "lane_speed_m_s", "comes from the net_file; leave it out")
     if reader is None:
         raise ServiceError(422, "net_file", "this service was started without a network reader")
+    if "\x00" in reg.net_file:
+        raise ServiceError(422, "net_file", "not a path (it has a NUL character)")
     path = Path(reg.net_file).resolve()
     if not _allowed(path, net_dirs):
         raise ServiceError(403, "net_file", f"{reg.net_file} is outside the allowed net_dirs")

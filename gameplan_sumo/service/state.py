@@ -37,7 +37,8 @@ class RecordingProfile:
         self.inner, self.name = inner, inner.name
         self.last: ProfileScores | None = None
 
-    def update(self, snapshot: Snapshot) -> ProfileScores:
+    def update(self, snapshot: Snapshot, rows=None) -> ProfileScores:
+        """Scores every vehicle whatever ``rows`` asks (the API shows any vehicle's zeta)."""
         self.last = self.inner.update(snapshot)
         return self.last
 

@@ -155,6 +155,19 @@ class _Routes:
     def __init__(self, api: Any) -> None:
         self._api = api
         self._routes: dict[str, tuple[str, ...]] = {}
+        #: vehicle -> (lane, next edge) when last read: on the same lane, the same next edge.
+        self._on_lane: dict[str, tuple[str, str]] = {}
+
+    def next_edges(self, ids: Sequence[str], lanes: Sequence[str]) -> list[str]:
+        """The next edge of each vehicle on its lane (its route index read only when it has
+        changed lanes since the last call)."""
+        out, known, route_index = [], self._on_lane, self._api.vehicle.getRouteIndex
+        for vid, lane in zip(ids, lanes, strict=True):
+            hit = known.get(vid)
+            if hit is None or hit[0] != lane:
+                hit = known[vid] = (lane, self.next_edge(vid, route_index(vid)))
+            out.append(hit[1])
+        return out
 
     def next_edge(self, vid: str, route_index: int) -> str:
         route = self._routes.get(vid)
@@ -165,6 +178,7 @@ class _Routes:
     def forget(self, ids: Any) -> None:
         for vid in ids:
             self._routes.pop(vid, None)
+            self._on_lane.pop(vid, None)
 
 
 class LibsumoBackend(_SumoApi):
@@ -190,22 +204,26 @@ class LibsumoBackend(_SumoApi):
         self._routes.forget(self._api.simulation.getArrivedIDList())
 
     def snapshot(self, with_routes: bool = True) -> Snapshot:
-        """All vehicles; ``next_edge`` is read only ``with_routes`` (one more call each)."""
+        """All vehicles, one getter per variable over all of them (measured fastest with
+        libsumo); ``next_edge`` only ``with_routes``."""
         v = self._api.vehicle
-        ids = list(v.getIDList())
-        nxt = self._routes.next_edge
-        rows = [
-            (
-                *v.getPosition(i),
-                v.getSpeed(i),
-                v.getAngle(i),
-                v.getLaneID(i),
-                v.getLanePosition(i),
-                nxt(i, v.getRouteIndex(i)) if with_routes else "",
-            )
-            for i in ids
-        ]
-        return _snapshot_from_rows(self.time_s(), ids, rows)
+        ids = tuple(v.getIDList())
+        if not ids:
+            return Snapshot.empty(self.time_s())
+        position, lane_pos = v.getPosition, v.getLanePosition
+        xy = np.array([position(i) for i in ids], dtype=float).reshape(-1, 2)
+        lanes = tuple(map(v.getLaneID, ids))
+        return Snapshot(
+            self.time_s(),
+            ids,
+            xy[:, 0].copy(),
+            xy[:, 1].copy(),
+            np.array(list(map(v.getSpeed, ids)), dtype=float),
+            np.array(list(map(v.getAngle, ids)), dtype=float),
+            lanes,
+            np.array([lane_pos(i) for i in ids], dtype=float),
+            tuple(self._routes.next_edges(ids, lanes)) if with_routes else ("",) * len(ids),
+        )
 
     def close(self) -> None:
         with contextlib.suppress(Exception):  # closing a simulation that failed to start

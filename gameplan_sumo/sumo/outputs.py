@@ -6,6 +6,7 @@ unordered vehicle pairs; delays from tripinfo; crossings per junction from edgeD
 
 from __future__ import annotations
 
+import contextlib
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -97,6 +98,23 @@ def read_edge_entered(path: Path) -> dict[str, int]:
             float(el.get("entered", 0))
         )
     return entered
+
+
+def read_edge_data(path: Path) -> pd.DataFrame:
+    """SUMO's per-edge measures over the whole run (edgeData: ``timeLoss``, ``waitingTime``,
+    ``density``, ``speed``, ``entered`` ...), one row per edge that saw traffic, indexed by
+    edge id; empty without the file."""
+    interval = ET.parse(path).getroot().find("interval") if path.exists() else None
+    if interval is None:
+        return pd.DataFrame()
+    rows = {}
+    for el in interval.iter("edge"):
+        row = rows[el.get("id", "")] = {}
+        for key, value in el.attrib.items():
+            if key != "id":
+                with contextlib.suppress(ValueError):
+                    row[key] = float(value)
+    return pd.DataFrame.from_dict(rows, orient="index")
 
 
 def read_teleports(statistics_path: Path) -> int:
