@@ -148,7 +148,14 @@ def _read_summary(folder: Path) -> RunSummary:
         section = next((h for h in hint if dataclasses.is_dataclass(h)), None)
         if f.name == "deadlock_events":
             kwargs[f.name] = tuple(
-                DeadlockEvent(**{**e, "vehicles": tuple(e["vehicles"])}) for e in flat[f.name]
+                DeadlockEvent(
+                    **{
+                        **e,
+                        "vehicles": tuple(e["vehicles"]),
+                        "waits_for": tuple(e.get("waits_for", ())),
+                    }
+                )
+                for e in flat[f.name]
             )
         elif section is not None:
             names = [g.name for g in dataclasses.fields(section)]

@@ -99,3 +99,51 @@ def test_deadlock_resolves_when_something_moves_and_can_recur():
     assert len(d.events) == 2
     assert d.events[0].end_s == 15.0 and d.events[0].resolved
     assert d.events[1].start_s == 15.5 and not d.events[1].resolved
+
+
+def _pair_of_junctions():
+    """A and B feed each other: A's exit lane A2B_0 is B's approach, B's B2A_0 is A's."""
+    from gameplan_sumo.model.network import Link
+
+    def junction(jid, other):
+        into, out, side = f"{other}2{jid}_0", f"{jid}2{other}", f"X2{jid}_0"
+        links = (
+            Link(0, into, out, f"{out}_0", f":{jid}_0_0", "s", "="),
+            Link(1, side, f"{jid}2Z", f"{jid}2Z_0", f":{jid}_1_0", "l", "="),
+        )
+        return JunctionModel(
+            jid, "right_before_left", (into, side), (190.0, 190.0), (out, f"{jid}2Z"), links
+        )
+
+    return {"A": junction("A", "B"), "B": junction("B", "A")}
+
+
+def _heading(lane):
+    return {"B2A_0": "A2B", "A2B_0": "B2A", "X2A_0": "A2Z", "X2B_0": "B2Z"}.get(lane, "")
+
+
+def test_deadlocks_that_wait_for_each_others_queues_are_a_gridlock():
+    """Each junction's agents stand; A's through movement needs A2B_0, whose queue (waiting
+    at B) reaches back to its start, and B's needs B2A_0, queued at A: a waits-for cycle."""
+    standing = [
+        ("a1", "B2A_0", 189, 0.0),  # A's agent, heading onto A2B
+        ("a2", "X2A_0", 189, 0.0),
+        ("b1", "A2B_0", 189, 0.0),  # B's agent, heading onto B2A
+        ("b2", "X2B_0", 189, 0.0),
+        ("qa", "B2A_0", 4.0, 0.0),  # the tails of both queues, at the lanes' starts
+        ("qb", "A2B_0", 4.0, 0.0),
+    ]
+    d = DeadlockDetector(_pair_of_junctions(), standstill_s=10.0)
+    for t in np.arange(0, 12, 0.5):
+        d.update(make_snapshot(t, standing, _heading))
+    assert {e.junction: e.waits_for for e in d.events} == {"A": ("B",), "B": ("A",)}
+    assert all(e.in_cycle for e in d.events) and len(d.in_cycles) == 2
+
+
+def test_a_deadlock_with_room_behind_the_junction_waits_for_nobody():
+    standing = [("a1", "B2A_0", 189, 0.0), ("a2", "X2A_0", 189, 0.0)]
+    d = DeadlockDetector(_pair_of_junctions(), standstill_s=10.0)
+    for t in np.arange(0, 12, 0.5):
+        d.update(make_snapshot(t, standing, _heading))
+    (event,) = d.events
+    assert event.junction == "A" and event.waits_for == () and not event.in_cycle

@@ -5,11 +5,19 @@ control zone) have stood still for ``standstill_s`` while no vehicle moved on th
 itself (its internal lanes). This follows ``docs/experiment-design.md``: 10 s in episodes,
 30 s in flows. Each deadlock is one :class:`DeadlockEvent`, from the moment the junction
 fell quiet until something crosses again (``end_s`` is None if it never did).
+
+When it is detected, the event records what its agents wait for: the junctions whose queues
+fill the exit lanes they need (a slow vehicle within ``exit_room_m`` of the lane's start, the
+controller's don't-block-the-box test), i.e. spillback; and whether the deadlocked junctions
+then wait for each other in a cycle (a gridlock across junctions, which no single junction
+can resolve).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+import networkx as nx
 
 from ..model.agents import ActiveAgentIndex
 from ..model.network import JunctionModel, internal_lane_junction
@@ -23,6 +31,11 @@ class DeadlockEvent:
     detected_s: float
     vehicles: tuple[str, ...]
     end_s: float | None = None
+    #: Junctions whose queues fill the exit lanes the standing agents need ('' for an exit
+    #: lane beyond the observed junctions); empty when no agent waits for room.
+    waits_for: tuple[str, ...] = ()
+    #: Part of a waits-for cycle of deadlocked junctions (a gridlock).
+    in_cycle: bool = False
 
     @property
     def resolved(self) -> bool:
@@ -45,6 +58,10 @@ class DeadlockDetector:
     zone_length_m: float = 50.0
     #: The run's shared active-agent index (built here from the settings above if not given).
     index: ActiveAgentIndex | None = None
+    #: An exit lane has no room while a vehicle slower than ``exit_slow_m_s`` [m/s] is within
+    #: ``exit_room_m`` [m] of its start (as ``control.exit_room_m`` / ``exit_slow_m_s``).
+    exit_room_m: float = 12.5
+    exit_slow_m_s: float = 3.0
     events: list[DeadlockEvent] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -53,6 +70,8 @@ class DeadlockDetector:
         #: Junctions falling quiet or deadlocked (the others have nothing to update).
         self._watched: set[str] = set()
         self._order = {jid: k for k, jid in enumerate(self._state)}
+        #: incoming lane -> the junction it leads to
+        self._lane_junction = {lane: jid for lane, (jid, _) in self._index.lanes.items()}
 
     def update(self, snap: Snapshot) -> list[DeadlockEvent]:
         """Advance to ``snap``; return the deadlocks first detected at this step."""
@@ -85,10 +104,48 @@ class DeadlockDetector:
                 event = DeadlockEvent(
                     jid, state.quiet_since, snap.time_s, tuple(snap.ids[i] for i in standing)
                 )
+                event.waits_for = self._waits_for(snap, jid, standing)
                 state.open_event = event
                 self.events.append(event)
                 new.append(event)
+        if new:
+            self._mark_cycles()
         return new
+
+    def _waits_for(self, snap: Snapshot, jid: str, standing: list[int]) -> tuple[str, ...]:
+        """The junctions behind the full exit lanes that ``standing`` agents need."""
+        model, out = self.junctions[jid], set()
+        for i in standing:
+            nxt = snap.next_edge[i] if snap.next_edge else ""
+            link = model.link_for(snap.lane[i], nxt)
+            if link is None:
+                continue
+            on_exit = [
+                k
+                for k, lane in enumerate(snap.lane)
+                if lane == link.to_lane
+                and snap.lane_pos_m[k] < self.exit_room_m
+                and snap.speed_m_s[k] < self.exit_slow_m_s
+            ]
+            if on_exit:
+                out.add(self._lane_junction.get(link.to_lane, ""))
+        return tuple(sorted(out))
+
+    def _mark_cycles(self) -> None:
+        """Mark the open deadlocks that wait for each other in a cycle."""
+        open_events = {e.junction: e for e in self.events if e.end_s is None}
+        graph = nx.DiGraph()
+        for jid, e in open_events.items():
+            graph.add_edges_from((jid, k) for k in e.waits_for if k in open_events)
+        for component in nx.strongly_connected_components(graph):
+            if len(component) > 1 or any(graph.has_edge(j, j) for j in component):
+                for jid in component:
+                    open_events[jid].in_cycle = True
+
+    @property
+    def in_cycles(self) -> list[DeadlockEvent]:
+        """Deadlocks that were part of a waits-for cycle across junctions (gridlocks)."""
+        return [e for e in self.events if e.in_cycle]
 
     @property
     def unresolved(self) -> list[DeadlockEvent]:

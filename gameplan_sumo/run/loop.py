@@ -260,6 +260,8 @@ def _simulate(
         s.deadlock.speed_threshold_m_s,
         s.control.zone_length_m,
         index=zones,
+        exit_room_m=s.control.exit_room_m,
+        exit_slow_m_s=s.control.exit_slow_m_s,
     )
     state = RunState(detector, 0.0, controller, drivers)
     last_depart = max((v.depart_s for v in prep.vehicles), default=0.0)
@@ -268,7 +270,7 @@ def _simulate(
     while True:
         sim.step()
         step += 1
-        snap = sim.snapshot(with_routes=controller is not None)
+        snap = sim.snapshot()  # with routes: deadlocks record which exit lanes they wait for
         detector.update(snap)
         for observer in observers:
             observer.observe(snap)
@@ -375,6 +377,8 @@ def _summarise(
         collisions_per_1000_veh=per_1000(len(pairs), departed),
         deadlocks=len(detector.events),
         deadlocks_unresolved=len(detector.unresolved),
+        deadlocks_spillback=sum(1 for e in detector.events if e.waits_for),
+        deadlocks_in_cycles=len(detector.in_cycles),
         deadlock_events=tuple(detector.events),
         teleports=read_teleports(out_dir / STATISTICS),
         throughput_veh_h=round(arrived / sim_hours, 4),

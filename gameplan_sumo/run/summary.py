@@ -173,6 +173,10 @@ class RunSummary:
     safety: SafetyFigures | None = None
     #: Hash of the resolved scenario, its network's content and the package version.
     scenario_digest: str = ""
+    #: Deadlocks whose agents waited for room behind the junction (spillback), and those
+    #: that were part of a waits-for cycle of deadlocked junctions (gridlock).
+    deadlocks_spillback: int = 0
+    deadlocks_in_cycles: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """The flat mapping written to ``summary.json``."""
@@ -190,6 +194,8 @@ class RunSummary:
                         "detected_s": e.detected_s,
                         "end_s": e.end_s,
                         "vehicles": list(e.vehicles),
+                        "waits_for": list(e.waits_for),
+                        "in_cycle": e.in_cycle,
                     }
                     for e in value
                 ]
