@@ -20,6 +20,7 @@ EXPECTED = {
     # 10 x 10 grid: 40 entries, each reaching every one of the 40 exits (its own included,
     # around a block)
     "city-grid": ({f"{c}{r}" for c in "ABCDEFGHIJ" for r in range(10)}, 4, 1600),
+    "city-grid-20": ({f"{c}{r}" for c in "ABCDEFGHIJKLMNOPQRST" for r in range(20)}, 4, 6400),
 }
 
 

@@ -113,6 +113,15 @@ BUNDLED: dict[str, NetworkSource] = {
             "10 x 10 right_before_left grid, 120 m blocks, 100 m entry arms (netgenerate)",
             netgenerate_config="city-grid.netgcfg",
         ),
+        NetworkSource(
+            "city-grid-20",
+            "city-grid",
+            "",
+            "",
+            None,
+            "20 x 20 right_before_left grid as 'city-grid' (netgenerate; saturation studies)",
+            netgenerate_config="city-grid-20.netgcfg",
+        ),
     )
 }
 

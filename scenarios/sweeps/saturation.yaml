@@ -1,0 +1,17 @@
+# At saturation: does the controller make gridlock of its own? The bundled 20 x 20
+# right_before_left grid (city-grid-20: 80 fringe entries) at 300 veh/h per entry for
+# 10 simulated minutes (no drain), full compliance; SUMO's own rules against GamePlan,
+# 5 seeds a cell. Arrivals within the 10 minutes are the measure.
+#   gameplan-sumo sweep scenarios/sweeps/saturation.yaml --out docs/results/saturation
+#   gameplan-sumo report docs/results/saturation
+schema_version: 1
+name: saturation
+base: ../city-grid.yaml
+set:
+  network: city-grid-20
+  demand.veh_per_hour: 300
+  duration_s: 600
+  drain_s: 0
+axes:
+  strategy: [sumo, gameplan]
+seeds: 5
