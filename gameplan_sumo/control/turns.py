@@ -172,9 +172,11 @@ class TurnController:
         model, now = j.model, snap.time_s
         on_lanes, inside = traffic.on_lanes, traffic.inside
         cmds: list[Command] = []
-        present = {snap.ids[i] for idx in on_lanes.values() for i in idx} | {
-            snap.ids[i] for i in (*inside, *traffic.in_transit)
-        }
+        present: set[str] = set()
+        if j.released or j.held:
+            present = {snap.ids[i] for idx in on_lanes.values() for i in idx} | {
+                snap.ids[i] for i in (*inside, *traffic.in_transit)
+            }
         # 1. vehicles that left the junction
         for v in [v for v in j.released if v not in present]:
             del j.released[v]

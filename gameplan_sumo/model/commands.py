@@ -8,6 +8,7 @@ applied to SUMO, another simulator or a roadside unit.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from enum import IntFlag
 
@@ -23,6 +24,7 @@ class SpeedMode(IntFlag):
     IGNORE_FOES_INSIDE_JUNCTION = 32  # set = drive through foes already on the junction
 
     @classmethod
+    @functools.cache  # flag arithmetic is slow; these are asked for on every release
     def default(cls) -> SpeedMode:
         """SUMO's default, 31: every check on."""
         return (
@@ -30,12 +32,14 @@ class SpeedMode(IntFlag):
         )
 
     @classmethod
+    @functools.cache  # flag arithmetic is slow; these are asked for on every release
     def released(cls) -> SpeedMode:
         """23: a vehicle the controller released goes regardless of approaching foes, but
         respects vehicles already inside the junction."""
         return cls.default() & ~cls.RIGHT_OF_WAY
 
     @classmethod
+    @functools.cache  # flag arithmetic is slow; these are asked for on every release
     def defector(cls) -> SpeedMode:
         """55: a driver who breaks form also ignores vehicles inside the junction."""
         return cls.released() | cls.IGNORE_FOES_INSIDE_JUNCTION

@@ -63,6 +63,17 @@ class JunctionModel:
     def link_for(self, lane: str, next_edge: str) -> Link | None:
         """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its
         lane if there is one, else the first link of its edge that leads there."""
+        key = (lane, next_edge)
+        cache = self._link_cache
+        if key not in cache:
+            cache[key] = self._find_link(lane, next_edge)
+        return cache[key]
+
+    @functools.cached_property
+    def _link_cache(self) -> dict[tuple[str, str], Link | None]:
+        return {}
+
+    def _find_link(self, lane: str, next_edge: str) -> Link | None:
         edge = lane.rsplit("_", 1)[0]
         fallback = None
         for link in self.links:
