@@ -23,8 +23,6 @@ on the junction.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from ..model.agents import ActiveAgentIndex, JunctionTraffic
@@ -39,30 +37,13 @@ from ..model.commands import (
 )
 from ..model.network import JunctionModel
 from ..model.snapshot import Snapshot
-from .auction import AuctionResult, run_auction
+from .auction import run_auction
 from .bidding import Bidder
 from .box import BoxGuard
+from .chain import ShortApproaches
 from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
 from .settings import ControlConfig
-
-
-@dataclass
-class _Junction:
-    """Mutable per-junction state of the controller."""
-
-    model: JunctionModel
-    held: set[str] = field(default_factory=set)
-    #: Released (or otherwise entered) vehicles not yet off the junction -> their link index.
-    released: dict[str, int | None] = field(default_factory=dict)
-    zone_entry_s: dict[str, float] = field(default_factory=dict)
-    #: When each vehicle first became an active agent (lead inside the zone) [s].
-    active_since: dict[str, float] = field(default_factory=dict)
-    agents: frozenset[str] = frozenset()
-    result: AuctionResult | None = None
-    auction_id: int = -1
-    #: Flowing vehicles currently slowed down to open a gap.
-    slowed: set[str] = field(default_factory=set)
-    last_progress_s: float = 0.0
+from .state import JunctionState as _Junction
 
 
 class TurnController:
@@ -97,6 +78,9 @@ class TurnController:
         self._via = {
             link.via_lane: (jid, link.index) for jid, j in junctions.items() for link in j.links
         }
+        #: Joint releases: a vehicle let go onto an approach of another controlled junction
+        #: too short to stop on goes through there too.
+        self.chain = ShortApproaches(junctions, self.junctions)
         #: Every incoming lane of a controlled junction (where drivers meet the controller).
         self.controlled_lanes = frozenset(self._lane)
         #: Don't block the box: which exit lanes have no room right now.
@@ -140,6 +124,7 @@ class TurnController:
         j = self.junctions[jid]
         j.held.discard(vehicle)
         j.released[vehicle] = link
+        self.chain.commit(jid, vehicle, (link,))
         self.defected.add(vehicle)
         self._log_crossing(j, vehicle, now_s, "defected")
 
@@ -159,9 +144,10 @@ class TurnController:
         for jid, j in self.junctions.items():
             t = traffic[jid]
             busy = t.on_lanes or t.inside or t.in_transit
-            if not (busy or j.held or j.released or j.slowed or j.agents):
+            if not (busy or j.held or j.released or j.slowed or j.agents or j.committed):
                 j.zone_entry_s.clear()  # nobody here: nothing to decide, nothing to remember
                 j.active_since.clear()
+                j.last_progress_s = snap.time_s  # the watchdog counts from the next arrival
                 continue
             commands += self._junction_step(j, snap, t, in_network)
         return commands
@@ -173,17 +159,20 @@ class TurnController:
         on_lanes, inside = traffic.on_lanes, traffic.inside
         cmds: list[Command] = []
         present: set[str] = set()
-        if j.released or j.held:
+        if j.released or j.held or j.committed:
             present = {snap.ids[i] for idx in on_lanes.values() for i in idx} | {
                 snap.ids[i] for i in (*inside, *traffic.in_transit)
             }
+        # 0. vehicles let go upstream into a too-short approach: released here on arrival
+        for v in self.chain.arrivals(j, snap, traffic, present, in_network):
+            self._log_crossing(j, v, now, "unheld")
         # 1. vehicles that left the junction
         for v in [v for v in j.released if v not in present]:
-            del j.released[v]
+            link = j.released.pop(v)
             j.zone_entry_s.pop(v, None)
             j.active_since.pop(v, None)
             j.last_progress_s = now
-            if v in in_network:
+            if v in in_network and not self.chain.goes_on(j.model.id, v, link):
                 cmds.append(SetSpeedMode(v, SpeedMode.default()))
             self.defected.discard(v)
         for v in [v for v in j.held if v not in present]:
@@ -198,6 +187,7 @@ class TurnController:
                 j.released[v] = self._via.get(snap.lane[i], (None, None))[1]
                 j.last_progress_s = now
                 self._log_crossing(j, v, now, "unheld")
+                self.chain.commit(j.model.id, v, (j.released[v],))
         # 3. holds, zone entries, active agents
         zone, ids, pos, nxt = (
             self.agents_index.zone_length_m,
@@ -260,6 +250,7 @@ class TurnController:
             j.released[v] = link
             self.unheld_arrivals += 1
             self._log_crossing(j, v, now_s, "unheld")
+            self.chain.commit(j.model.id, v, (link,))
 
     def _auction(
         self,
@@ -323,7 +314,7 @@ class TurnController:
         for v in pending:
             i = leads[v]
             link = links[v]
-            busy = list(j.released.values())
+            busy = self.chain.busy(j, snap.lane[i])
             if snap.lane[i] in j.model.flowing_lanes:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
                 # slows down to open the gap; it is never held
@@ -337,6 +328,8 @@ class TurnController:
                 free = not busy and not ahead
             if free and not self._gap_is_open(j, snap, link, on_lanes):
                 free = False
+            if free and not self.chain.path_clear(j.model.id, link):
+                free = False  # it could not stop behind this junction: wait for the next one
             if not self.box.has_room(j.model, link):
                 continue  # don't block the box: it keeps its turn, others may go meanwhile
             if free:
@@ -387,6 +380,7 @@ class TurnController:
         j.released[v] = link
         j.last_progress_s = now
         self._log_crossing(j, v, now, "forced" if forced else "released")
+        self.chain.commit(j.model.id, v, (link,))
         self.bidder.on_release(v, j.result)
         self.events.releases.append(VehicleReleased(j.auction_id, j.model.id, v, now, forced))
         # forced by the watchdog: with SUMO's own checks, as nobody arranged a free path for it

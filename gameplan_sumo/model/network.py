@@ -12,6 +12,10 @@ from pathlib import Path
 
 import networkx as nx
 
+#: An incoming lane shorter than this is too short to stop a vehicle on reliably: holds go
+#: onto the lanes that feed it [m] (about the braking distance from 50 km/h).
+MIN_APPROACH_M = 30.0
+
 
 @dataclass(frozen=True)
 class Link:

@@ -9,7 +9,7 @@ from pathlib import Path
 import sumolib
 
 from ..model.errors import ScenarioError
-from ..model.network import Feeder, JunctionModel, Link, NetworkModel
+from ..model.network import MIN_APPROACH_M, Feeder, JunctionModel, Link, NetworkModel
 
 
 def _is_flowing(edge, node, ring_edges: set[str]) -> bool:
@@ -85,14 +85,10 @@ def _junction_model(node, ring_edges: set[str]) -> JunctionModel:
     )
 
 
-#: An incoming lane shorter than this is too short to stop a vehicle on reliably: holds go
-#: onto the lanes that feed it [m] (about the braking distance from 50 km/h).
-MIN_APPROACH_M = 30.0
-
-
 def _with_feeders(chosen: dict[str, JunctionModel], nodes: dict) -> dict[str, JunctionModel]:
     """Give every junction with a too-short incoming lane the lanes that lead onto it
-    (unless they approach another controlled junction, which holds them itself)."""
+    (unless they approach another controlled junction: the controller releases a vehicle
+    into such a lane only together with the junction behind it)."""
     incoming = {lane for j in chosen.values() for lane in j.incoming_lanes}
     out = {}
     for jid, j in chosen.items():

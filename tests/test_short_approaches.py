@@ -1,0 +1,57 @@
+"""Joint releases through an approach too short to stop on (pure, no SUMO): a vehicle let go
+at A onto B's short approach is committed at B, and neither junction lets a conflicting
+movement go meanwhile."""
+
+from __future__ import annotations
+
+from gameplan_sumo.control.chain import ShortApproaches, short_approaches
+from gameplan_sumo.control.state import JunctionState
+from gameplan_sumo.model.network import JunctionModel, Link
+
+A = JunctionModel(
+    "A",
+    "priority",
+    ("WA_0",),
+    (190.0,),
+    ("AB",),
+    (Link(0, "WA_0", "AB", "AB_0", ":A_0_0", "s", "M"),),
+)
+#: B's approach from A is 10 m long (below MIN_APPROACH_M); its two movements cross.
+B = JunctionModel(
+    "B",
+    "priority",
+    ("AB_0", "NB_0"),
+    (10.0, 190.0),
+    ("BE", "BS"),
+    (
+        Link(0, "AB_0", "BE", "BE_0", ":B_0_0", "s", "M"),
+        Link(1, "NB_0", "BS", "BS_0", ":B_1_0", "l", "m"),
+    ),
+    foes=frozenset({(0, 1), (1, 0)}),
+)
+
+
+def _chain():
+    models = {"A": A, "B": B}
+    state = {jid: JunctionState(m) for jid, m in models.items()}
+    return ShortApproaches(models, state), state
+
+
+def test_movements_onto_a_short_approach_of_another_junction_are_found():
+    assert short_approaches({"A": A, "B": B}) == {("A", 0): ("B", "AB_0", (0,))}
+
+
+def test_a_vehicle_goes_onto_the_short_approach_only_when_its_way_through_is_clear():
+    chain, state = _chain()
+    assert chain.path_clear("A", 0)
+    state["B"].released["cross"] = 1  # crossing B on the conflicting movement
+    assert not chain.path_clear("A", 0), "it could not stop between A and B: wait at A"
+
+
+def test_a_committed_vehicle_blocks_conflicting_releases_at_the_next_junction():
+    chain, state = _chain()
+    chain.commit("A", "v", (0,))
+    assert state["B"].committed["v"] == ((0,), "A", "AB_0")
+    assert chain.busy(state["B"], "NB_0") == [0], "B's cross traffic must wait for v"
+    assert chain.busy(state["B"], "AB_0") == [], "vehicles ahead of v on its lane may go"
+    assert chain.goes_on("B", "v", 0) is False and chain.goes_on("A", "v", 0) is True
