@@ -87,14 +87,28 @@ def test_release_before_the_vehicle_has_stopped_removes_the_pending_hold(sim):
     snap, i = _step_until(sim, _first_on("W2C_"))
     vehicle, lane = snap.ids[i], snap.lane[i]
     stop_at = 150.0
-    refused = sim.apply([HoldAtStopLine(vehicle, "W2C", int(lane[-1]), stop_at), Release(vehicle)])
-    assert refused == []
+    assert sim.apply([HoldAtStopLine(vehicle, "W2C", int(lane[-1]), stop_at)]) == []
+    sim.step()
+    assert sim.apply([Release(vehicle)]) == [], "still driving up to its hold"
     passed = False
     for _ in range(60):
         sim.step()
         where = _where(sim, vehicle)
         passed = passed or where is None or where[0] != lane or where[1] > stop_at + 2.0
     assert passed, "the hold was cancelled: the vehicle drove past where it would have stopped"
+
+
+def test_a_hold_and_a_release_in_one_batch_are_neither_sent(sim):
+    """First seen with its way clear: held and released at once; SUMO is asked nothing (a
+    hold too close to brake would be refused, and then the release)."""
+    snap, i = _step_until(sim, _first_on("W2C_"))
+    vehicle, lane = snap.ids[i], snap.lane[i]
+    hold = HoldAtStopLine(vehicle, "W2C", int(lane[-1]), snap.lane_pos_m[i] + 0.5)
+    assert sim.apply([hold, Release(vehicle), SetSpeedMode(vehicle, SpeedMode.released())]) == []
+    for _ in range(20):
+        sim.step()
+    where = _where(sim, vehicle)
+    assert where is None or where[0] != lane or where[1] > hold.pos_m + 2.0, "it drove on"
 
 
 def test_speed_and_junction_risk_commands_are_carried_out(sim):

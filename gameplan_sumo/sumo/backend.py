@@ -75,7 +75,7 @@ class _SumoApi:
 
     def apply(self, commands: Sequence[Command]) -> list[CommandRefused]:
         refused = []
-        for cmd in commands:
+        for cmd in _without_moot_holds(commands):
             handler = self._handlers.get(type(cmd))
             if handler is None:
                 raise TypeError(f"not a vehicle command: {cmd!r}")
@@ -129,6 +129,18 @@ class _SumoApi:
 
     def time_s(self) -> float:
         return self._api.simulation.getTime()
+
+
+def _without_moot_holds(commands: Sequence[Command]) -> Sequence[Command]:
+    """A vehicle held and released in the same batch (first seen with its way clear) needs
+    neither: SUMO would refuse a hold it is too close to brake for, and then the release."""
+    held = {c.vehicle for c in commands if isinstance(c, HoldAtStopLine)}
+    moot = held & {c.vehicle for c in commands if isinstance(c, Release)} if held else held
+    if not moot:
+        return commands
+    return [
+        c for c in commands if not (isinstance(c, HoldAtStopLine | Release) and c.vehicle in moot)
+    ]
 
 
 def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Snapshot:
