@@ -220,6 +220,9 @@ class CMetricProfile:
         )
         if rows is None:
             return self._score(snap.time_s, snap.ids, slots)
+        if not len(rows):  # nobody to score this step
+            empty = np.zeros(0)
+            return ProfileScores(snap.time_s, (), empty, empty, dict.fromkeys(INDICATORS, empty))
         return self._score(snap.time_s, tuple(snap.ids[i] for i in rows), slots[rows])
 
     def _score(self, time_s: float, ids: tuple[str, ...], slots: np.ndarray) -> ProfileScores:
