@@ -67,7 +67,13 @@ def test_ctrl_c_stops_the_sweep_and_resume_completes_it(tmp_path):
     )
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "gameplan_sumo.cli", "sweep", str(path), "--out", str(out)]
-    proc = subprocess.Popen([*cmd, "--workers", "2"], stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [*cmd, "--workers", "2"],
+        stderr=subprocess.PIPE,
+        text=True,
+        # a test run started in the background inherits an ignored SIGINT: undo that
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 240
     while time.time() < deadline and len(list(out.glob("runs/*/summary.json"))) < 2:
         time.sleep(0.1)
