@@ -22,6 +22,7 @@ import networkx as nx
 from ..model.agents import ActiveAgentIndex
 from ..model.network import JunctionModel, internal_lane_junction
 from ..model.snapshot import Snapshot
+from .box import BoxGuard
 
 
 @dataclass
@@ -72,6 +73,7 @@ class DeadlockDetector:
         self._order = {jid: k for k, jid in enumerate(self._state)}
         #: incoming lane -> the junction it leads to
         self._lane_junction = {lane: jid for lane, (jid, _) in self._index.lanes.items()}
+        self._box = BoxGuard(self.junctions.values(), self.exit_room_m, self.exit_slow_m_s)
 
     def update(self, snap: Snapshot) -> list[DeadlockEvent]:
         """Advance to ``snap``; return the deadlocks first detected at this step."""
@@ -104,6 +106,8 @@ class DeadlockDetector:
                 event = DeadlockEvent(
                     jid, state.quiet_since, snap.time_s, tuple(snap.ids[i] for i in standing)
                 )
+                if not new:
+                    self._box.observe(snap)  # which exit lanes are full, once per step
                 event.waits_for = self._waits_for(snap, jid, standing)
                 state.open_event = event
                 self.events.append(event)
@@ -113,21 +117,12 @@ class DeadlockDetector:
         return new
 
     def _waits_for(self, snap: Snapshot, jid: str, standing: list[int]) -> tuple[str, ...]:
-        """The junctions behind the full exit lanes that ``standing`` agents need."""
+        """The junctions behind the full exit lanes that ``standing`` agents need (the
+        controller's don't-block-the-box test, on the snapshot the box guard last saw)."""
         model, out = self.junctions[jid], set()
         for i in standing:
-            nxt = snap.next_edge[i] if snap.next_edge else ""
-            link = model.link_for(snap.lane[i], nxt)
-            if link is None:
-                continue
-            on_exit = [
-                k
-                for k, lane in enumerate(snap.lane)
-                if lane == link.to_lane
-                and snap.lane_pos_m[k] < self.exit_room_m
-                and snap.speed_m_s[k] < self.exit_slow_m_s
-            ]
-            if on_exit:
+            link = model.link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
+            if link is not None and not self._box.has_room(model, link.index):
                 out.add(self._lane_junction.get(link.to_lane, ""))
         return tuple(sorted(out))
 

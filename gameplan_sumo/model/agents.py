@@ -8,7 +8,7 @@ waiting at a junction.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from .network import JunctionModel, internal_lane_junction
@@ -62,12 +62,6 @@ class ActiveAgentIndex:
         """Is a vehicle at ``lane_pos_m`` on incoming ``lane`` inside the control zone?"""
         return self.lanes[lane][1] - lane_pos_m <= self.zone_length_m
 
-    @staticmethod
-    def lead(snapshot: Snapshot, on_lane: Sequence[int]) -> int:
-        """The vehicle of ``on_lane`` nearest the stop line (the first one on a tie)."""
-        pos = snapshot.lane_pos_m
-        return max(on_lane, key=lambda i: pos[i])
-
     def traffic(self, snapshot: Snapshot) -> dict[str, JunctionTraffic]:
         """Junction id -> its vehicles on incoming and internal lanes (computed once per
         snapshot: everyone who shares this index in a step shares the pass)."""
@@ -98,15 +92,13 @@ class ActiveAgentIndex:
             jid = internal_lane_junction(lane)
             if jid is None:
                 continue
-            if jid not in junctions:
+            transit = jid not in junctions
+            if transit:
                 jid = self._transit.get(jid)
                 if jid is None:
                     continue
-                t = busy.get(jid) or busy.setdefault(jid, JunctionTraffic())
-                t.in_transit.append(i)
-            else:
-                t = busy.get(jid) or busy.setdefault(jid, JunctionTraffic())
-                t.inside.append(i)
+            t = busy.get(jid) or busy.setdefault(jid, JunctionTraffic())
+            (t.in_transit if transit else t.inside).append(i)
         out = dict.fromkeys(self.junction_ids, _NO_TRAFFIC)
         out.update(busy)
         return out

@@ -135,7 +135,7 @@ def _without_moot_holds(commands: Sequence[Command]) -> Sequence[Command]:
     """A vehicle held and released in the same batch (first seen with its way clear) needs
     neither: SUMO would refuse a hold it is too close to brake for, and then the release."""
     held = {c.vehicle for c in commands if isinstance(c, HoldAtStopLine)}
-    moot = held & {c.vehicle for c in commands if isinstance(c, Release)} if held else held
+    moot = held and held & {c.vehicle for c in commands if isinstance(c, Release)}
     if not moot:
         return commands
     return [
