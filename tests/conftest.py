@@ -47,14 +47,19 @@ def simulate(tmp_path: Path):
 
 def make_snapshot(t, vehicles, next_edge=None):
     """A Snapshot from (id, lane, lane_pos, speed) tuples; positions and headings zero;
-    ``next_edge(lane)`` gives each vehicle's next route edge when given."""
+    ``next_edge(lane)`` gives each vehicle's next route edge when given (a fifth element of a
+    tuple, its own next edge, takes precedence)."""
     from gameplan_sumo.model.snapshot import Snapshot
 
     if not vehicles:
         return Snapshot.empty(t)
-    ids, lanes, pos, speed = zip(*vehicles, strict=True)
+    ids, lanes, pos, speed = zip(*(v[:4] for v in vehicles), strict=True)
     n = len(ids)
-    nxt = tuple(next_edge(lane) for lane in lanes) if next_edge else ()
+    nxt = ()
+    if next_edge or any(len(v) > 4 for v in vehicles):
+        nxt = tuple(
+            v[4] if len(v) > 4 else (next_edge(v[1]) if next_edge else "") for v in vehicles
+        )
     zeros = np.zeros(n)
     return Snapshot(
         t, ids, zeros, zeros, np.array(speed, float), zeros, lanes, np.array(pos, float), nxt

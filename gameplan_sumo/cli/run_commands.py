@@ -49,6 +49,7 @@ SHOWN = (
     "defections",
     "forced_releases",
     "refused_commands",
+    "gridlock_cycles",
     "time_welfare",
     "wall_s",
 )

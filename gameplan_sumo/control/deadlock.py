@@ -17,12 +17,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import networkx as nx
-
 from ..model.agents import ActiveAgentIndex
 from ..model.network import JunctionModel, internal_lane_junction
 from ..model.snapshot import Snapshot
 from .box import BoxGuard
+from .gridlock import junctions_in_cycles
 
 
 @dataclass
@@ -129,13 +128,10 @@ class DeadlockDetector:
     def _mark_cycles(self) -> None:
         """Mark the open deadlocks that wait for each other in a cycle."""
         open_events = {e.junction: e for e in self.events if e.end_s is None}
-        graph = nx.DiGraph()
-        for jid, e in open_events.items():
-            graph.add_edges_from((jid, k) for k in e.waits_for if k in open_events)
-        for component in nx.strongly_connected_components(graph):
-            if len(component) > 1 or any(graph.has_edge(j, j) for j in component):
-                for jid in component:
-                    open_events[jid].in_cycle = True
+        waits = [(j, k) for j, e in open_events.items() for k in e.waits_for if k in open_events]
+        for group in junctions_in_cycles(waits):
+            for jid in group:
+                open_events[jid].in_cycle = True
 
     @property
     def in_cycles(self) -> list[DeadlockEvent]:

@@ -61,6 +61,17 @@ class JunctionEntry:
     active_s: float
 
 
+@dataclass(frozen=True)
+class GridlockFound:
+    """A waits-for cycle across junctions the controller found (first sighting) and began
+    to dissolve (``gameplan_sumo/control/gridlock.py``)."""
+
+    time_s: float
+    junctions: tuple[str, ...]
+    #: The queued lanes of the cycle (each an exit of one of its junctions, approach of the next).
+    lanes: tuple[str, ...]
+
+
 @dataclass
 class ControllerEvents:
     """Everything a controller did in one run, in the order it happened."""
@@ -68,6 +79,7 @@ class ControllerEvents:
     auctions: list[AuctionHeld] = field(default_factory=list)
     releases: list[VehicleReleased] = field(default_factory=list)
     entries: list[JunctionEntry] = field(default_factory=list)
+    gridlocks: list[GridlockFound] = field(default_factory=list)
 
 
 @runtime_checkable

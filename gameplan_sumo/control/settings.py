@@ -26,6 +26,9 @@ class ControlConfig:
     #: this distance of the start of the movement's exit lane [m, m/s].
     exit_room_m: float = 12.5
     exit_slow_m_s: float = 3.0
+    #: Gridlock: dissolve waits-for cycles across junctions (no entries into a cycle's lanes,
+    #: exits from it first) until this long after a cycle was last seen [s]; 0: never.
+    gridlock_clear_s: float = 20.0
     #: Economic auction: initial wallets drawn uniformly in [wallet_min, wallet_max] [credits].
     wallet_min: float = 50.0
     wallet_max: float = 150.0

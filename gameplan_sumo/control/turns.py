@@ -14,7 +14,10 @@ One pass per step over all controlled junctions (sees only snapshots, returns co
 4. traffic on flowing lanes (a roundabout's ring, a highway's main road) is never stopped:
    when a conflicting vehicle has been released before it, it is slowed to open a gap;
 5. a watchdog releases the first agent when nothing has moved for ``watchdog_s`` (the
-   documented deadlock resolution; each one is recorded).
+   documented deadlock resolution; each one is recorded);
+6. don't block the box: no release into an exit lane queued back to the junction; when
+   junctions wait for each other's queues in a cycle, the cycle is dissolved (no entries
+   into its lanes, exits from it first: ``gameplan_sumo/control/gridlock.py``).
 
 A released vehicle gets speed mode 23: it ignores approaching foes (held ones, or flowing
 traffic that is at least ``merge_gap_s`` away and slowing down for it) but not vehicles already
@@ -42,6 +45,8 @@ from .bidding import Bidder
 from .box import BoxGuard
 from .chain import ShortApproaches
 from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
+from .flowing import FlowingTraffic
+from .gridlock import GridlockGuard
 from .settings import ControlConfig
 from .state import JunctionState as _Junction
 
@@ -68,6 +73,9 @@ class TurnController:
         #: Where the agents are (the run's shared index, or one of its own).
         self.agents_index = index or ActiveAgentIndex(junctions.values(), settings.zone_length_m)
         self._lane = self.agents_index.lanes
+        self.flowing = FlowingTraffic(
+            settings, {lane: end for lane, (_, end) in self._lane.items()}
+        )
         #: Own length of every lane a hold may be placed on (incoming lanes, feeders) [m].
         self._own_length = {
             lane: length
@@ -92,6 +100,16 @@ class TurnController:
         self._next_auction = 0
         #: What the controller did (the evaluation side adds valuations, welfare, outcomes).
         self.events = ControllerEvents()
+        #: Waits-for cycles across junctions, found and dissolved (None: switched off).
+        self.gridlock = (
+            GridlockGuard(
+                {lane: jid for lane, (jid, _) in self._lane.items()},
+                settings.gridlock_clear_s,
+                self.events.gridlocks,
+            )
+            if settings.gridlock_clear_s > 0
+            else None
+        )
         self.defected: set[str] = set()
 
     # -- what drivers are told (the TurnOrderControl interface) ---------------------------
@@ -139,6 +157,8 @@ class TurnController:
         self.bidder.observe(snap)
         traffic = self.agents_index.traffic(snap)
         self.box.observe(snap)
+        if self.gridlock is not None:
+            self.gridlock.update(snap.time_s)
         in_network = set(snap.ids)
         commands: list[Command] = []
         for jid, j in self.junctions.items():
@@ -309,6 +329,11 @@ class TurnController:
         if not pending and not j.slowed:
             return cmds
         links = {v: self._movement(j, snap, leads[v]) for v in pending}
+        by_index = j.model.links_by_index()
+        exits = {v: by_index[k].to_lane for v, k in links.items() if k is not None}
+        guard = self.gridlock if self.gridlock is not None and self.gridlock.active else None
+        if guard is not None:  # a gridlock is being dissolved: its exits go first
+            pending.sort(key=lambda v: not guard.leaves(snap.lane[leads[v]], exits.get(v, "")))
         ahead: list[int | None] = []  # movements of agents ahead in the order still waiting
         held_ahead: list[int | None] = []  # ...of those, the held (not flowing) ones
         for v in pending:
@@ -319,26 +344,36 @@ class TurnController:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
                 # slows down to open the gap; it is never held
                 must_yield = self._conflicts(j, link, busy) or self._conflicts(j, link, held_ahead)
-                cmds += self._yield(j, v, snap.speed_m_s[i], must_yield)
+                cmds += self.flowing.yield_to(j.slowed, v, snap.speed_m_s[i], must_yield)
                 ahead.append(link)
                 continue
             if self.concurrent:
                 free = not self._conflicts(j, link, busy) and not self._conflicts(j, link, ahead)
             else:
                 free = not busy and not ahead
-            if free and not self._gap_is_open(j, snap, link, on_lanes):
+            if free and not self.flowing.gap_is_open(j.model, snap, link, on_lanes):
                 free = False
             if free and not self.chain.path_clear(j.model.id, link):
                 free = False  # it could not stop behind this junction: wait for the next one
             if not self.box.has_room(j.model, link):
+                if self.gridlock is not None:
+                    self.gridlock.note_blocked(j.model.id, exits[v])
                 continue  # don't block the box: it keeps its turn, others may go meanwhile
+            if guard is not None and not guard.admits(snap.lane[i], exits.get(v, "")):
+                continue  # not into a gridlock's lane from outside: it keeps its turn
             if free:
                 cmds += self._go(j, v, link, now, forced=False)
             else:
                 ahead.append(link)
                 held_ahead.append(link)
         if now - j.last_progress_s >= s.watchdog_s:
-            waiting = [v for v in pending if v in j.held and self.box.has_room(j.model, links[v])]
+            waiting = [
+                v
+                for v in pending
+                if v in j.held
+                and self.box.has_room(j.model, links[v])
+                and (guard is None or guard.admits(snap.lane[leads[v]], exits.get(v, "")))
+            ]
             if waiting:
                 v = waiting[0]
                 cmds += self._go(j, v, links[v], now, forced=True)
@@ -346,32 +381,6 @@ class TurnController:
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))
         return cmds
-
-    def _gap_is_open(
-        self, j: _Junction, snap: Snapshot, link: int | None, on_lanes: dict[str, list[int]]
-    ) -> bool:
-        """No vehicle on a conflicting flowing lane would reach the junction within
-        ``merge_gap_s`` of a release now (flowing traffic cannot be held, only slowed)."""
-        for lane in j.model.flowing_lanes:
-            length = self._lane[lane][1]
-            for i in on_lanes.get(lane, ()):
-                other = self._movement(j, snap, i)
-                if link is not None and other is not None and not j.model.conflict(link, other):
-                    continue
-                distance = length - snap.lane_pos_m[i]
-                if distance < self.settings.merge_gap_s * max(snap.speed_m_s[i], 0.1):
-                    return False
-        return True
-
-    def _yield(self, j: _Junction, v: str, speed: float, must_yield: bool) -> list[Command]:
-        s = self.settings
-        if must_yield:
-            j.slowed.add(v)
-            return [SetSpeed(v, max(s.min_yield_speed_m_s, s.yield_speed_factor * speed))]
-        if v in j.slowed:
-            j.slowed.discard(v)
-            return [SetSpeed(v, -1.0)]
-        return []
 
     def _go(
         self, j: _Junction, v: str, link: int | None, now: float, forced: bool

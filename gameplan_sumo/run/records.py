@@ -148,4 +148,5 @@ def control_figures(
         if len(contested)
         else None,
         collisions_per_100_auctions=round(100.0 * collisions / n, 4) if n else None,
+        gridlock_cycles=len(events.gridlocks),
     )

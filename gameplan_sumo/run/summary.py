@@ -110,6 +110,8 @@ class ControlFigures:
     #: Welfare over the welfare of ordering by true valuation, mean over contested auctions.
     welfare_efficiency: float | None
     collisions_per_100_auctions: float | None
+    #: Waits-for cycles across junctions the controller found and dissolved (gridlocks forming).
+    gridlock_cycles: int = 0
 
 
 @dataclass(frozen=True)
