@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from gameplan_sumo.control import ControlConfig
-from gameplan_sumo.control.gridlock import GridlockGuard, junctions_in_cycles
+from gameplan_sumo.control.gridlock import GridlockGuard, cycles
 from gameplan_sumo.control.turns import TurnController
 from gameplan_sumo.model.commands import Release
 from gameplan_sumo.model.network import JunctionModel, Link
@@ -16,18 +16,16 @@ from .test_control import FixedBids
 
 
 def test_cycles_are_the_strongly_connected_groups_of_the_waits_for_graph():
-    assert junctions_in_cycles([("A", "B"), ("B", "C"), ("C", "A"), ("C", "D")]) == [
-        {"A", "B", "C"}
-    ]
-    assert junctions_in_cycles([("A", "B"), ("B", "C")]) == [], "a chain is spillback, no cycle"
-    assert junctions_in_cycles([("A", "A")]) == [{"A"}]
+    assert cycles([("A", "B"), ("B", "C"), ("C", "A"), ("C", "D")]) == [{"A", "B", "C"}]
+    assert cycles([("A", "B"), ("B", "C")]) == [], "a chain is spillback, no cycle"
+    assert cycles([("A", "A")]) == [{"A"}]
 
 
 def test_the_guard_holds_a_cycles_lanes_from_outside_until_it_has_cleared():
-    guard = GridlockGuard({"A2B_0": "B", "B2A_0": "A", "A2Z_0": "Z"}, clear_s=10.0)
-    guard.note_blocked("A", "A2B_0")
-    guard.note_blocked("A", "A2Z_0")  # waits for Z, which waits for nobody: not in the cycle
-    guard.note_blocked("B", "B2A_0")
+    guard = GridlockGuard({"A2B_0": "B", "B2A_0": "A", "A2Z_0": "Z", "X2A_0": "A"}, clear_s=10.0)
+    guard.note_blocked("B2A_0", "A2B_0")  # the lead on B2A_0 (at A) waits for room on A2B_0
+    guard.note_blocked("X2A_0", "A2Z_0")  # waits for Z's queue, which waits for nobody
+    guard.note_blocked("A2B_0", "B2A_0")
     guard.update(0.5)
     (found,) = guard.found
     assert found.junctions == ("A", "B") and found.lanes == ("A2B_0", "B2A_0")
@@ -40,6 +38,16 @@ def test_the_guard_holds_a_cycles_lanes_from_outside_until_it_has_cleared():
     guard.update(10.5)
     assert not guard.active and guard.admits("X2A_0", "A2B_0")
     assert len(guard.found) == 1
+
+
+def test_queues_that_meet_head_on_are_no_cycle_of_lanes():
+    """A's lead from the side waits for A2B_0 (queued at B), B's for B2A_0 (queued at A):
+    the junctions wait for each other, but neither queue waits for the other's lane."""
+    guard = GridlockGuard({"A2B_0": "B", "B2A_0": "A", "X2A_0": "A", "X2B_0": "B"})
+    guard.note_blocked("X2A_0", "A2B_0")
+    guard.note_blocked("X2B_0", "B2A_0")
+    guard.update(0.5)
+    assert guard.found == [] and not guard.active
 
 
 def _ring_of_two():
@@ -78,11 +86,13 @@ def _released(commands):
     return sorted(c.vehicle for c in commands if isinstance(c, Release))
 
 
-#: Both ring lanes queued back to their starts; at each junction an agent waits for room on
-#: the ring lane ahead: A waits for B's queue and B for A's.
+#: Both ring lanes queued back to their starts; the lead of each waits for room on the ring
+#: lane ahead (a0 at A for A2B_0, b1 at B for B2A_0): a cycle of lanes. x, from outside,
+#: waits for A2B_0 too.
 _CYCLE = [
     ("qa", "B2A_0", 4.0, 0.0),
     ("qb", "A2B_0", 4.0, 0.0),
+    ("a0", "B2A_0", 99.0, 0.0, "A2B"),
     ("b1", "A2B_0", 99.0, 0.0, "B2A"),
     ("x", "X2A_0", 99.0, 0.0, "A2B"),
 ]
@@ -94,22 +104,23 @@ def _form_cycle(ctl):
 
 
 def test_room_on_a_cycles_lane_goes_to_the_cycle_not_to_an_entry_from_outside():
-    """qb moves on, so A2B_0 has room: x (from outside, first in the order) and a1 (on the
-    ring lane) both want it. While the cycle is being dissolved a1 gets it; otherwise x."""
-    for clear_s, expected in ((20.0, ["a1"]), (0.0, ["x"])):
-        ctl = _controller({"x": 9.0, "a1": 1.0}, gridlock_clear_s=clear_s)
+    """qb moves on, so A2B_0 has room: x (from outside, first in the order) and a0 (in the
+    cycle) both want it. While the cycle is being dissolved a0 gets it; otherwise x."""
+    for clear_s, expected in ((20.0, ["a0"]), (0.0, ["x"])):
+        ctl = _controller({"x": 9.0, "a0": 1.0}, gridlock_clear_s=clear_s)
         _form_cycle(ctl)
         room = [("qb", "A2B_0", 30.0, 8.0) if v[0] == "qb" else v for v in _CYCLE]
-        snap = make_snapshot(1.0, [*room, ("a1", "B2A_0", 99.0, 0.0, "A2B")])
-        assert _released(ctl.decide(snap)) == expected
+        assert _released(ctl.decide(make_snapshot(1.0, room))) == expected
         assert len(ctl.events.gridlocks) == (1 if clear_s else 0)
 
 
 def test_a_vehicle_leaving_the_cycle_goes_ahead_of_the_auction_order():
-    """a1 (on the ring lane, turning out of the pair) and a2 (from Y, bid higher) merge onto
-    A2Z: while the cycle is being dissolved a1 goes first; otherwise the auction decides."""
+    """a0 has gone; the next on B2A_0, a1, turns out of the pair, and a2 (from Y, bid
+    higher) merges onto A2Z too: while the cycle is being dissolved a1 goes first; otherwise
+    the auction decides."""
     for clear_s, expected in ((20.0, ["a1"]), (0.0, ["a2"])):
         ctl = _controller({"a2": 9.0, "a1": 1.0, "x": 5.0}, gridlock_clear_s=clear_s)
         _form_cycle(ctl)
         arrive = [("a1", "B2A_0", 99.0, 0.0, "A2Z"), ("a2", "Y2A_0", 99.0, 0.0, "A2Z")]
-        assert _released(ctl.decide(make_snapshot(1.0, _CYCLE + arrive))) == expected
+        rest = [v for v in _CYCLE if v[0] != "a0"]
+        assert _released(ctl.decide(make_snapshot(1.0, rest + arrive))) == expected

@@ -10,10 +10,10 @@ there, with no hold): the next junction releases nothing that conflicts with it 
 
 from __future__ import annotations
 
-from typing import Any
-
+from ..model.agents import JunctionTraffic
 from ..model.network import MIN_APPROACH_M, JunctionModel
 from ..model.snapshot import Snapshot
+from .state import JunctionState
 
 
 def short_approaches(
@@ -45,7 +45,7 @@ class ShortApproaches:
     """Reads and updates the controller's per-junction state (``released``: vehicle -> link;
     ``committed``: vehicle -> (links it may take, junction it comes from, lane it comes onto))."""
 
-    def __init__(self, models: dict[str, JunctionModel], state: dict[str, Any]) -> None:
+    def __init__(self, models: dict[str, JunctionModel], state: dict[str, JunctionState]) -> None:
         self.next = short_approaches(models)
         self._models = models
         self._state = state
@@ -57,7 +57,7 @@ class ShortApproaches:
         model = self._models[jid]
         return any(o is None or model.conflict(link, o) for o in others)
 
-    def busy(self, j: Any, lane: str = "") -> list[int | None]:
+    def busy(self, j: JunctionState, lane: str = "") -> list[int | None]:
         """Movements taken at ``j``: released vehicles still on it, and every movement a
         vehicle committed to it may take (but not for vehicles on ``lane``, the lane it
         comes onto: it will queue behind them)."""
@@ -116,7 +116,12 @@ class ShortApproaches:
         return link is None or self.next.get((src, link), ("",))[0] == jid
 
     def arrivals(
-        self, j: Any, snap: Snapshot, traffic: Any, present: set[str], in_network: set[str]
+        self,
+        j: JunctionState,
+        snap: Snapshot,
+        traffic: JunctionTraffic,
+        present: set[str],
+        in_network: set[str],
     ) -> list[str]:
         """Committed vehicles that have arrived at ``j`` are released there on the movement
         they take (no hold: they could not stop), and returned; ones that went elsewhere are

@@ -8,9 +8,9 @@ fell quiet until something crosses again (``end_s`` is None if it never did).
 
 When it is detected, the event records what its agents wait for: the junctions whose queues
 fill the exit lanes they need (a slow vehicle within ``exit_room_m`` of the lane's start, the
-controller's don't-block-the-box test), i.e. spillback; and whether the deadlocked junctions
-then wait for each other in a cycle (a gridlock across junctions, which no single junction
-can resolve).
+controller's don't-block-the-box test), i.e. spillback; and whether the standing agents' lanes
+then wait for each other in a cycle across deadlocked junctions (a gridlock, which no single
+junction can resolve; the cycles of ``gameplan_sumo/control/gridlock.py``).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from ..model.agents import ActiveAgentIndex
 from ..model.network import JunctionModel, internal_lane_junction
 from ..model.snapshot import Snapshot
 from .box import BoxGuard
-from .gridlock import junctions_in_cycles
+from .gridlock import cycles
 
 
 @dataclass
@@ -34,7 +34,8 @@ class DeadlockEvent:
     #: Junctions whose queues fill the exit lanes the standing agents need ('' for an exit
     #: lane beyond the observed junctions); empty when no agent waits for room.
     waits_for: tuple[str, ...] = ()
-    #: Part of a waits-for cycle of deadlocked junctions (a gridlock).
+    #: Its agents' lanes are part of a waits-for cycle of lanes across deadlocked junctions
+    #: (a gridlock).
     in_cycle: bool = False
 
     @property
@@ -73,6 +74,8 @@ class DeadlockDetector:
         #: incoming lane -> the junction it leads to
         self._lane_junction = {lane: jid for lane, (jid, _) in self._index.lanes.items()}
         self._box = BoxGuard(self.junctions.values(), self.exit_room_m, self.exit_slow_m_s)
+        #: junction -> (lane of a standing agent, the full exit lane it waits for), per deadlock
+        self._lane_waits: dict[str, set[tuple[str, str]]] = {}
 
     def update(self, snap: Snapshot) -> list[DeadlockEvent]:
         """Advance to ``snap``; return the deadlocks first detected at this step."""
@@ -118,20 +121,23 @@ class DeadlockDetector:
     def _waits_for(self, snap: Snapshot, jid: str, standing: list[int]) -> tuple[str, ...]:
         """The junctions behind the full exit lanes that ``standing`` agents need (the
         controller's don't-block-the-box test, on the snapshot the box guard last saw)."""
-        model, out = self.junctions[jid], set()
+        model, out, lanes = self.junctions[jid], set(), set()
         for i in standing:
             link = model.link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
             if link is not None and not self._box.has_room(model, link.index):
                 out.add(self._lane_junction.get(link.to_lane, ""))
+                lanes.add((snap.lane[i], link.to_lane))
+        self._lane_waits[jid] = lanes
         return tuple(sorted(out))
 
     def _mark_cycles(self) -> None:
-        """Mark the open deadlocks that wait for each other in a cycle."""
+        """Mark the open deadlocks whose agents' lanes wait for each other in a cycle."""
         open_events = {e.junction: e for e in self.events if e.end_s is None}
-        waits = [(j, k) for j, e in open_events.items() for k in e.waits_for if k in open_events]
-        for group in junctions_in_cycles(waits):
-            for jid in group:
-                open_events[jid].in_cycle = True
+        waits = [w for jid in open_events for w in self._lane_waits.get(jid, ())]
+        in_cycles = set().union(*cycles(waits))
+        for jid, e in open_events.items():
+            if any(lane in in_cycles for lane, _ in self._lane_waits.get(jid, ())):
+                e.in_cycle = True
 
     @property
     def in_cycles(self) -> list[DeadlockEvent]:

@@ -63,12 +63,13 @@ class JunctionEntry:
 
 @dataclass(frozen=True)
 class GridlockFound:
-    """A waits-for cycle across junctions the controller found (first sighting) and began
-    to dissolve (``gameplan_sumo/control/gridlock.py``)."""
+    """A waits-for cycle of lanes across junctions the controller found (first sighting) and
+    began to dissolve (``gameplan_sumo/control/gridlock.py``)."""
 
     time_s: float
+    #: The junctions the cycle's lanes lead to.
     junctions: tuple[str, ...]
-    #: The queued lanes of the cycle (each an exit of one of its junctions, approach of the next).
+    #: The queued lanes of the cycle (each an exit of one junction and approach of the next).
     lanes: tuple[str, ...]
 
 

@@ -1,9 +1,13 @@
-"""Gridlock across junctions: waits-for cycles, found while they form and dissolved (pure).
+"""Gridlock across junctions: waits-for cycles of lanes, found while they form and dissolved
+(pure).
 
-Junction J *waits for* K when an agent at J is held back by don't-block-the-box: its exit lane
-is an approach of K whose queue reaches back to the lane's start. A cycle J -> K -> ... -> J
-is a gridlock forming: each junction's queue waits for the next one's, so no single junction
-can clear it, and every vehicle let into one of the cycle's lanes from outside makes it worse.
+A lane *waits for* the next when its lead vehicle is held back by don't-block-the-box: the exit
+lane it needs, an approach of the next controlled junction, is queued back to its start. A
+cycle of such lanes (a block's four sides, each lead turning into the next) is a gridlock
+forming: every queue waits for the next one's, so no single junction can clear it, and every
+vehicle let into one of its lanes from outside makes it worse. Lanes, not junctions: two
+neighbouring junctions whose queues run into each other in opposite directions only wait for
+each other through a U-turn.
 
 While a cycle stands, and for ``clear_s`` after its last sighting, the controller dissolves it:
 
@@ -20,7 +24,7 @@ cycle found is one :class:`~gameplan_sumo.control.events.GridlockFound`.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Hashable, Iterable
 from dataclasses import dataclass, field
 
 import networkx as nx
@@ -28,22 +32,22 @@ import networkx as nx
 from .events import GridlockFound
 
 
-def junctions_in_cycles(waits_for: Iterable[tuple[str, str]]) -> list[set[str]]:
-    """The groups of junctions that wait for each other in a cycle (strongly connected
-    components of the waits-for graph with a cycle), from ``(waiting, waited for)`` pairs."""
+def cycles(waits_for: Iterable[tuple[Hashable, Hashable]]) -> list[set]:
+    """The groups of nodes that wait for each other in a cycle (strongly connected components
+    of the waits-for graph that hold a cycle), from ``(waiting, waited for)`` pairs."""
     graph = nx.DiGraph()
     graph.add_edges_from(waits_for)
     return [
         c
         for c in nx.strongly_connected_components(graph)
-        if len(c) > 1 or any(graph.has_edge(j, j) for j in c)
+        if len(c) > 1 or any(graph.has_edge(n, n) for n in c)
     ]
 
 
 @dataclass
 class GridlockGuard:
-    """Collects who waits for whom in one step (:meth:`note_blocked`), finds the cycles at
-    the start of the next (:meth:`update`) and tells the release logic what to do."""
+    """Collects which lanes wait for which in one step (:meth:`note_blocked`), finds the
+    cycles at the start of the next (:meth:`update`) and tells the release logic what to do."""
 
     #: incoming lane of a controlled junction -> that junction
     lane_junction: dict[str, str]
@@ -52,33 +56,25 @@ class GridlockGuard:
     found: list[GridlockFound] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        #: (waiting junction, waited-for junction) -> the queued lanes between them, this step
-        self._blocked: dict[tuple[str, str], set[str]] = {}
+        #: (lane of a waiting lead, the exit lane it waits for) noted this step
+        self._blocked: set[tuple[str, str]] = set()
         #: lane of a standing or recent cycle -> when the cycle was last seen on it [s]
         self._lanes: dict[str, float] = {}
 
-    def note_blocked(self, junction: str, exit_lane: str) -> None:
-        """An agent at ``junction`` cannot go: ``exit_lane`` has no room at its start."""
-        ahead = self.lane_junction.get(exit_lane)
-        if ahead is not None:
-            self._blocked.setdefault((junction, ahead), set()).add(exit_lane)
+    def note_blocked(self, from_lane: str, exit_lane: str) -> None:
+        """The lead on ``from_lane`` cannot go: ``exit_lane`` has no room at its start."""
+        if exit_lane in self.lane_junction:
+            self._blocked.add((from_lane, exit_lane))
 
     def update(self, now_s: float) -> None:
         """Find the cycles among the waits noted since the last update; forget cycles not
         seen for ``clear_s``."""
-        blocked, self._blocked = self._blocked, {}
+        blocked, self._blocked = self._blocked, set()
         if blocked:
-            for group in junctions_in_cycles(blocked):
-                lanes = {
-                    lane
-                    for (a, b), queued in blocked.items()
-                    if a in group and b in group
-                    for lane in queued
-                }
+            for lanes in cycles(blocked):
                 if not lanes.issubset(self._lanes):
-                    self.found.append(
-                        GridlockFound(now_s, tuple(sorted(group)), tuple(sorted(lanes)))
-                    )
+                    junctions = sorted({self.lane_junction.get(lane, "") for lane in lanes})
+                    self.found.append(GridlockFound(now_s, tuple(junctions), tuple(sorted(lanes))))
                 self._lanes.update(dict.fromkeys(lanes, now_s))
         if self._lanes:
             self._lanes = {k: t for k, t in self._lanes.items() if now_s - t < self.clear_s}

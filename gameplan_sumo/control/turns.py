@@ -357,7 +357,7 @@ class TurnController:
                 free = False  # it could not stop behind this junction: wait for the next one
             if not self.box.has_room(j.model, link):
                 if self.gridlock is not None:
-                    self.gridlock.note_blocked(j.model.id, exits[v])
+                    self.gridlock.note_blocked(snap.lane[i], exits[v])
                 continue  # don't block the box: it keeps its turn, others may go meanwhile
             if guard is not None and not guard.admits(snap.lane[i], exits.get(v, "")):
                 continue  # not into a gridlock's lane from outside: it keeps its turn
