@@ -83,6 +83,7 @@ def test_gameplan_on_a_plain_grid(simulate, mixed_net, scenario_file):
     assert table.loc["B1", "control"].startswith("left to SUMO: signalized")
     assert table.loc[["A1", "B0", "B2", "C1"], "crossings"].sum() > 0
     assert (table["conflicts"] >= 0).all(), "serious SSM conflicts counted per junction"
+    assert table.loc["A1", "gridlocks"] == 0 and pd.isna(table.loc["B1", "gridlocks"])
     # the map of the run, coloured by a junction metric and by an edge measure
     for metric in ("mean_wait_s", "timeLoss"):
         result = CliRunner().invoke(main, ["map", str(out), "--metric", metric])

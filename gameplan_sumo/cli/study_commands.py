@@ -183,7 +183,7 @@ def report(folder: Path) -> None:
     "--metric",
     default="mean_wait_s",
     show_default=True,
-    help="A junction metric (collisions, conflicts, deadlocks, auctions, crossings, "
+    help="A junction metric (collisions, conflicts, deadlocks, auctions, gridlocks, crossings, "
     "throughput_veh_h, mean_wait_s: at the nodes) or a SUMO edge measure (timeLoss, "
     "waitingTime, density, occupancy, speed, speedRelative, entered, traveltime: on the edges).",
 )

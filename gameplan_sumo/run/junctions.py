@@ -29,6 +29,7 @@ COLUMNS = [
     "conflicts",
     "deadlocks",
     "auctions",
+    "gridlocks",
     "mean_wait_s",
 ]
 
@@ -47,7 +48,8 @@ def junction_table(
     ones left to SUMO with the reason. ``collisions``: on the junction's internal lanes, from
     SUMO's collision check; ``conflicts``: serious SSM conflicts placed at the junction (see
     :func:`conflicts_at_junctions`; NaN without SSM); ``mean_wait_s``: from becoming an active
-    agent to going, for controlled runs [s]."""
+    agent to going, for controlled runs [s]; ``gridlocks``: waits-for cycles the controller
+    dissolved whose lanes lead to the junction."""
     near = conflicts if conflicts is not None else {}
     no_ssm = np.nan if conflicts is None else 0
     on_junction: dict[str, int] = {}
@@ -60,7 +62,11 @@ def junction_table(
         locks[e.junction] = locks.get(e.junction, 0) + 1
     auctions: dict[str, int] = {}
     waits: dict[str, list[float]] = {}
+    gridlocks: dict[str, int] = {}
     if events is not None:
+        for g in events.gridlocks:
+            for jid in g.junctions:
+                gridlocks[jid] = gridlocks.get(jid, 0) + 1
         for a in events.auctions:
             auctions[a.junction] = auctions.get(a.junction, 0) + 1
         for entry in events.entries:
@@ -78,6 +84,7 @@ def junction_table(
             "conflicts": near.get(jid, no_ssm),
             "deadlocks": locks.get(jid, 0),
             "auctions": auctions.get(jid, 0) if events is not None else np.nan,
+            "gridlocks": gridlocks.get(jid, 0) if events is not None else np.nan,
             "mean_wait_s": round(float(np.mean(waits[jid])), 3) if waits.get(jid) else np.nan,
         }
         for jid, j in sorted(network.junctions.items())
@@ -93,6 +100,7 @@ def junction_table(
             "conflicts": near.get(jid, no_ssm),
             "deadlocks": np.nan,
             "auctions": np.nan,
+            "gridlocks": np.nan,
             "mean_wait_s": np.nan,
         }
         for jid, why in sorted(network.skipped_junctions.items())

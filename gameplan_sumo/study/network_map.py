@@ -21,6 +21,7 @@ JUNCTION_METRICS = {
     "conflicts": "serious conflicts (TTC < 1.5 s or PET < 1 s)",
     "deadlocks": "deadlocks",
     "auctions": "auctions",
+    "gridlocks": "gridlocks dissolved (waits-for cycles)",
     "crossings": "vehicles crossed",
     "throughput_veh_h": "throughput [veh/h]",
     "mean_wait_s": "mean wait as active agent [s]",
