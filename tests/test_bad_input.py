@@ -48,6 +48,7 @@ def refused(tmp_path, *args, command="run"):
         ("drivers: {aggressive_count: 500}\n", "drivers.aggressive_count: 500 aggressive"),
         ("seed: 1\nseed: 2\n", "seed: key given twice (first on line 5)"),
         ("colour: red\n", "colour: unknown key"),
+        ("control: {gridlock_clear_s: -1}\n", "control.gridlock_clear_s: must be >= 0"),
         ("sumo: {options: {time-to-teleport: 5}}\n", "sumo.options.time-to-teleport: gameplan"),
         ("sumo: {options: {collision.action: explode}}\n", "pass --allow-option-override"),
         ("sumo: {options: {tripinfo: x.xml}}\n", "sumo.options.tripinfo: SUMO rejects"),

@@ -123,6 +123,7 @@ def check_values(s: Scenario) -> None:
     need(c.merge_gap_s >= 0, "control.merge_gap_s", "must be >= 0")
     need(c.exit_room_m >= 0, "control.exit_room_m", "must be >= 0 (0: no don't-block-the-box)")
     need(c.exit_slow_m_s >= 0, "control.exit_slow_m_s", "must be >= 0")
+    need(c.gridlock_clear_s >= 0, "control.gridlock_clear_s", "must be >= 0 (0: no gridlock guard)")
     need(s.signals != [], "signals", "give at least one junction id, or keep / remove")
     need(
         s.demand.mode != "routes" or bool(s.demand.route_files),
