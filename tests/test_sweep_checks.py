@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -57,9 +58,24 @@ def test_a_bad_junction_in_one_block_is_caught_before_anything_runs(tmp_path):
     assert not out.exists()
 
 
+def _children(pid: int) -> set[int]:
+    """Processes whose parent is ``pid`` (from /proc)."""
+    out = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.add(int(stat.parent.name))
+    return out
+
+
 @pytest.mark.sumo
-def test_ctrl_c_stops_the_sweep_and_resume_completes_it(tmp_path):
-    """A real sweep process gets SIGINT once two runs finished: it stops within seconds,
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_stops_the_sweep_and_resume_completes_it(tmp_path, stop):
+    """A real sweep process gets SIGINT (or SIGTERM, as from ``kill`` or a batch
+    scheduler) once two runs finished: it stops within seconds, leaves no worker behind,
     writes runs.parquet with the finished runs, and --resume runs only the rest."""
     path = tmp_path / "sweep.yaml"
     path.write_text(
@@ -78,12 +94,18 @@ def test_ctrl_c_stops_the_sweep_and_resume_completes_it(tmp_path):
     while time.time() < deadline and len(list(out.glob("runs/*/summary.json"))) < 2:
         time.sleep(0.1)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"
+    workers = _children(proc.pid)
     interrupted_at = time.time()
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(stop)
     _, err = proc.communicate(timeout=30)
-    assert time.time() - interrupted_at < 15, "SIGINT must stop the sweep within seconds"
+    assert time.time() - interrupted_at < 15, "the signal must stop the sweep within seconds"
     assert proc.returncode == 130, err
     assert "--resume runs the rest" in err
+    alive = lambda: [p for p in workers if Path(f"/proc/{p}").exists()]  # noqa: E731
+    deadline = time.time() + 10
+    while alive() and time.time() < deadline:
+        time.sleep(0.2)  # multiprocessing's resource tracker ends a moment after its parent
+    assert workers and not alive(), "no worker (or helper process) may outlive the sweep"
     first = pd.read_parquet(out / "runs.parquet")
     assert 2 <= len(first) < 8 and (first["status"] == "done").all()
     finished = {k: os.stat(out / "runs" / k / "summary.json").st_mtime_ns for k in first["key"]}

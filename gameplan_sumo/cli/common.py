@@ -4,6 +4,7 @@ loading, result folders that never collide, the progress bar and the executors."
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -29,7 +30,14 @@ def main() -> None:
 
     Exit codes: 0 done; 1 a run failed while simulating; 2 bad input (scenario, network,
     SUMO option, output folder), one line naming the key or file, nothing written;
-    130 interrupted (Ctrl-C)."""
+    130 interrupted (Ctrl-C, or SIGTERM: the same orderly stop)."""
+    signal.signal(signal.SIGTERM, _stop_as_if_interrupted)
+
+
+def _stop_as_if_interrupted(signum: int, frame: object) -> None:
+    """``kill`` or a batch scheduler's time limit stops a command as Ctrl-C does: a sweep
+    ends its workers and keeps the finished runs, a run is recorded as interrupted."""
+    raise KeyboardInterrupt
 
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
