@@ -9,7 +9,6 @@ and deadlocks (the detector).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 
@@ -63,7 +62,8 @@ def auction_records(
 ) -> pd.DataFrame:
     """One row per auction (see COLUMNS); list-valued columns are aligned with ``order``.
     ``controlled``: the junctions under control (outcomes elsewhere are not attributed)."""
-    log = pd.DataFrame([dataclasses.asdict(a) for a in events.auctions])
+    # vars(): the events' own field dicts (asdict's deep copy cost a second per 10,000 auctions)
+    log = pd.DataFrame([vars(a) for a in events.auctions])
     if log.empty:
         return pd.DataFrame(columns=COLUMNS)
     for column in ("order", "bids", "slot_quality", "payments", "released_before"):
