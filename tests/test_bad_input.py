@@ -49,6 +49,7 @@ def refused(tmp_path, *args, command="run"):
         ("seed: 1\nseed: 2\n", "seed: key given twice (first on line 5)"),
         ("colour: red\n", "colour: unknown key"),
         ("control: {gridlock_clear_s: -1}\n", "control.gridlock_clear_s: must be >= 0"),
+        ("control: {cycle_reserve_veh: -1}\n", "control.cycle_reserve_veh: must be >= 0"),
         ("sumo: {options: {time-to-teleport: 5}}\n", "sumo.options.time-to-teleport: gameplan"),
         ("sumo: {options: {collision.action: explode}}\n", "pass --allow-option-override"),
         ("sumo: {options: {tripinfo: x.xml}}\n", "sumo.options.tripinfo: SUMO rejects"),

@@ -124,6 +124,8 @@ def check_values(s: Scenario) -> None:
     need(c.exit_room_m >= 0, "control.exit_room_m", "must be >= 0 (0: no don't-block-the-box)")
     need(c.exit_slow_m_s >= 0, "control.exit_slow_m_s", "must be >= 0")
     need(c.gridlock_clear_s >= 0, "control.gridlock_clear_s", "must be >= 0 (0: no gridlock guard)")
+    need(c.gridlock_room_m >= 0, "control.gridlock_room_m", "must be >= 0")
+    need(c.cycle_reserve_veh >= 0, "control.cycle_reserve_veh", "must be >= 0 (0: no reserve)")
     need(s.signals != [], "signals", "give at least one junction id, or keep / remove")
     need(
         s.demand.mode != "routes" or bool(s.demand.route_files),

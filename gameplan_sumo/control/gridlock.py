@@ -1,7 +1,14 @@
-"""Gridlock across junctions: waits-for cycles of lanes, found while they form and dissolved
-(pure).
+"""Gridlock across junctions: short cycles of lanes kept from filling up, longer waits-for
+cycles found while they form and dissolved (pure).
 
-A lane *waits for* the next when its lead vehicle is held back by don't-block-the-box: the exit
+*Short cycles* (:class:`CycleReserve`): the lanes around a block, or a small roundabout's
+ring, form cycles of at most ``MAX_RESERVED_CYCLE`` lanes, known from the network. A cycle
+whose lanes are all full, each lead waiting for the next lane, can never move again. So a
+vehicle from outside may enter a lane of such a cycle only while the cycle keeps room for
+``reserve`` more vehicles after it: with a free place a full cycle still turns, and its
+vehicles reach their exits. Moves within the cycle are never held back by this.
+
+*Any cycle* (:class:`GridlockGuard`): a lane *waits for* the next when its lead vehicle is held back by don't-block-the-box: the exit
 lane it needs, an approach of the next controlled junction, is queued back to its start. A
 cycle of such lanes (a block's four sides, each lead turning into the next) is a gridlock
 forming: every queue waits for the next one's, so no single junction can clear it, and every
@@ -29,7 +36,15 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
+from ..model.network import JunctionModel
+from ..model.snapshot import Snapshot
 from .events import GridlockFound
+from .settings import ControlConfig
+
+#: A vehicle's share of a queue: SUMO's default car (5 m) and its minGap (2.5 m) [m].
+QUEUE_SPACE_M = 7.5
+#: Cycles of up to this many lanes keep a reserve (a block's four sides, a 6-arm ring).
+MAX_RESERVED_CYCLE = 6
 
 
 def cycles(waits_for: Iterable[tuple[Hashable, Hashable]]) -> list[set]:
@@ -44,9 +59,94 @@ def cycles(waits_for: Iterable[tuple[Hashable, Hashable]]) -> list[set]:
     ]
 
 
+def short_cycles(successors: dict[str, list[str]], max_lanes: int) -> list[tuple[str, ...]]:
+    """Every simple cycle of at most ``max_lanes`` lanes in the lane graph ``successors``
+    (lane -> lanes a movement leads onto), each once, starting at its smallest lane."""
+    rank = {lane: k for k, lane in enumerate(sorted(successors))}
+    out = []
+    for start, first in rank.items():
+        stack = [(start, (start,))]
+        while stack:
+            lane, path = stack.pop()
+            for nxt in successors.get(lane, ()):
+                if nxt == start:
+                    out.append(path)
+                elif len(path) < max_lanes and rank.get(nxt, -1) > first and nxt not in path:
+                    stack.append((nxt, (*path, nxt)))
+    return out
+
+
+class CycleReserve:
+    """Keeps short cycles of lanes from filling up: entries from outside need room for
+    ``reserve`` more vehicles in every short cycle the entered lane belongs to."""
+
+    def __init__(
+        self,
+        moves: Iterable[tuple[str, str, str]],
+        lane_length_m: dict[str, float],
+        reserve: int = 1,
+    ) -> None:
+        """``moves``: (from lane, via lane, to lane) of every controlled movement between
+        lanes in ``lane_length_m`` (the approaches of controlled junctions) [m]."""
+        moves = [m for m in moves if m[0] in lane_length_m and m[2] in lane_length_m]
+        successors: dict[str, list[str]] = {}
+        for a, _, b in moves:
+            successors.setdefault(a, []).append(b)
+        self.reserve = reserve
+        self.cycles = [frozenset(c) for c in short_cycles(successors, MAX_RESERVED_CYCLE)]
+        #: cycle -> how many queued vehicles its lanes hold
+        self.capacity = [
+            sum(max(1, int(lane_length_m[lane] // QUEUE_SPACE_M)) for lane in c)
+            for c in self.cycles
+        ]
+        self._of_lane: dict[str, list[int]] = {}
+        for k, c in enumerate(self.cycles):
+            for lane in c:
+                self._of_lane.setdefault(lane, []).append(k)
+        #: internal lane of a movement onto a cycle's lane -> that lane
+        self._via_to = {via: b for _, via, b in moves if b in self._of_lane}
+        self._count: dict[str, int] = {}
+        #: vehicle let go onto a cycle's lane, not on it yet -> (the lane it left, that lane)
+        self._entering: dict[str, tuple[str, str]] = {}
+
+    def observe(self, snap: Snapshot) -> None:
+        """Count the vehicles on each lane of a short cycle, with those let go onto it that
+        are still on their approach or crossing the junction."""
+        lanes, via, entering = self._of_lane, self._via_to, self._entering
+        count: dict[str, int] = {}
+        still: dict[str, tuple[str, str]] = {}
+        for v, lane in zip(snap.ids, snap.lane, strict=True):
+            move = entering.get(v) if entering else None
+            if move is not None and (lane == move[0] or lane[:1] == ":"):
+                still[v] = move
+                onto: str | None = move[1]
+            else:
+                onto = lane if lane in lanes else via.get(lane)
+            if onto is not None:
+                count[onto] = count.get(onto, 0) + 1
+        self._count, self._entering = count, still
+
+    def admits(self, from_lane: str, exit_lane: str) -> bool:
+        """May a vehicle on ``from_lane`` go onto ``exit_lane`` (moves within a cycle: yes)?"""
+        count = self._count
+        for k in self._of_lane.get(exit_lane, ()):
+            cycle = self.cycles[k]
+            if from_lane in cycle:
+                continue
+            if self.capacity[k] - sum(count.get(lane, 0) for lane in cycle) < 1 + self.reserve:
+                return False
+        return True
+
+    def note_entry(self, vehicle: str, from_lane: str, exit_lane: str) -> None:
+        """``vehicle`` on ``from_lane`` was let go onto ``exit_lane``: it counts there from now."""
+        if exit_lane in self._of_lane:
+            self._count[exit_lane] = self._count.get(exit_lane, 0) + 1
+            self._entering[vehicle] = (from_lane, exit_lane)
+
+
 @dataclass
 class GridlockGuard:
-    """Collects which lanes wait for which in one step (:meth:`note_blocked`), finds the
+    """Collects which lanes wait for which in one step (:meth:`note_queued`), finds the
     cycles at the start of the next (:meth:`update`) and tells the release logic what to do."""
 
     #: incoming lane of a controlled junction -> that junction
@@ -61,8 +161,8 @@ class GridlockGuard:
         #: lane of a standing or recent cycle -> when the cycle was last seen on it [s]
         self._lanes: dict[str, float] = {}
 
-    def note_blocked(self, from_lane: str, exit_lane: str) -> None:
-        """The lead on ``from_lane`` cannot go: ``exit_lane`` has no room at its start."""
+    def note_queued(self, from_lane: str, exit_lane: str) -> None:
+        """The lead on ``from_lane`` waits to go onto ``exit_lane``, which is filling up."""
         if exit_lane in self.lane_junction:
             self._blocked.add((from_lane, exit_lane))
 
@@ -91,3 +191,62 @@ class GridlockGuard:
     def leaves(self, from_lane: str, exit_lane: str) -> bool:
         """Does this movement take a vehicle out of a cycle (it goes first)?"""
         return from_lane in self._lanes and exit_lane not in self._lanes
+
+
+class GridlockPrevention:
+    """Both measures as the controller uses them (either may be switched off: see
+    ``control.cycle_reserve_veh`` and ``control.gridlock_clear_s``)."""
+
+    def __init__(
+        self,
+        junctions: Iterable[JunctionModel],
+        lane_junction: dict[str, tuple[str, float]],
+        settings: ControlConfig,
+        found: list[GridlockFound],
+    ) -> None:
+        """``lane_junction``: approach lane -> (its junction, distance to its stop line [m])."""
+        moves = [(k.from_lane, k.via_lane, k.to_lane) for j in junctions for k in j.links]
+        ends = {lane: end for lane, (_, end) in lane_junction.items()}
+        self.reserve = (
+            CycleReserve(moves, ends, settings.cycle_reserve_veh)
+            if settings.cycle_reserve_veh > 0
+            else None
+        )
+        self.guard = (
+            GridlockGuard(
+                {lane: jid for lane, (jid, _) in lane_junction.items()},
+                settings.gridlock_clear_s,
+                found,
+            )
+            if settings.gridlock_clear_s > 0
+            else None
+        )
+
+    def observe(self, snap: Snapshot) -> None:
+        """Start of a step: cycles found in the last one, places taken on short cycles."""
+        if self.guard is not None:
+            self.guard.update(snap.time_s)
+        if self.reserve is not None:
+            self.reserve.observe(snap)
+
+    @property
+    def dissolving(self) -> bool:
+        """Is a waits-for cycle being dissolved (exits from it go first)?"""
+        return self.guard is not None and self.guard.active
+
+    def leaves(self, from_lane: str, exit_lane: str) -> bool:
+        return self.guard is not None and self.guard.leaves(from_lane, exit_lane)
+
+    def note_queued(self, from_lane: str, exit_lane: str) -> None:
+        if self.guard is not None:
+            self.guard.note_queued(from_lane, exit_lane)
+
+    def may_enter(self, from_lane: str, exit_lane: str) -> bool:
+        """Not from outside into a cycle being dissolved, nor into a nearly full short cycle."""
+        if self.guard is not None and not self.guard.admits(from_lane, exit_lane):
+            return False
+        return self.reserve is None or self.reserve.admits(from_lane, exit_lane)
+
+    def note_entry(self, vehicle: str, from_lane: str, exit_lane: str) -> None:
+        if self.reserve is not None:
+            self.reserve.note_entry(vehicle, from_lane, exit_lane)

@@ -26,9 +26,15 @@ class ControlConfig:
     #: this distance of the start of the movement's exit lane [m, m/s].
     exit_room_m: float = 12.5
     exit_slow_m_s: float = 3.0
-    #: Gridlock: dissolve waits-for cycles across junctions (no entries into a cycle's lanes,
-    #: exits from it first) until this long after a cycle was last seen [s]; 0: never.
+    #: Gridlock: a cycle of lanes, each lead queueing into the next, each with a vehicle slower
+    #: than ``exit_slow_m_s`` within ``gridlock_room_m`` of its start, is a gridlock forming;
+    #: it is dissolved (no entries into its lanes, exits from it first) until
+    #: ``gridlock_clear_s`` after it was last seen [m, s]; gridlock_clear_s 0: never.
+    gridlock_room_m: float = 25.0
     gridlock_clear_s: float = 20.0
+    #: Short cycles of lanes (a block's sides, a small ring) keep room for this many vehicles:
+    #: no entry from outside that would leave less [vehicles]; 0: no reserve.
+    cycle_reserve_veh: int = 1
     #: Economic auction: initial wallets drawn uniformly in [wallet_min, wallet_max] [credits].
     wallet_min: float = 50.0
     wallet_max: float = 150.0

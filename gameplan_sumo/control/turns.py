@@ -46,7 +46,7 @@ from .box import BoxGuard
 from .chain import ShortApproaches
 from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
 from .flowing import FlowingTraffic
-from .gridlock import GridlockGuard
+from .gridlock import GridlockPrevention
 from .settings import ControlConfig
 from .state import JunctionState as _Junction
 
@@ -92,7 +92,12 @@ class TurnController:
         #: Every incoming lane of a controlled junction (where drivers meet the controller).
         self.controlled_lanes = frozenset(self._lane)
         #: Don't block the box: which exit lanes have no room right now.
-        self.box = BoxGuard(junctions.values(), settings.exit_room_m, settings.exit_slow_m_s)
+        self.box = BoxGuard(
+            junctions.values(),
+            settings.exit_room_m,
+            settings.exit_slow_m_s,
+            settings.gridlock_room_m if settings.gridlock_clear_s > 0 else 0.0,
+        )
         #: vehicle -> (junction, movement) of its latest hold, to place a refused one.
         self._hold_of: dict[str, tuple[str, int | None]] = {}
         #: Vehicles whose hold SUMO refused: driven through as uncontrolled arrivals.
@@ -100,15 +105,9 @@ class TurnController:
         self._next_auction = 0
         #: What the controller did (the evaluation side adds valuations, welfare, outcomes).
         self.events = ControllerEvents()
-        #: Waits-for cycles across junctions, found and dissolved (None: switched off).
-        self.gridlock = (
-            GridlockGuard(
-                {lane: jid for lane, (jid, _) in self._lane.items()},
-                settings.gridlock_clear_s,
-                self.events.gridlocks,
-            )
-            if settings.gridlock_clear_s > 0
-            else None
+        #: Short cycles kept from filling up; waits-for cycles found and dissolved.
+        self.gridlock = GridlockPrevention(
+            junctions.values(), self._lane, settings, self.events.gridlocks
         )
         self.defected: set[str] = set()
 
@@ -157,8 +156,7 @@ class TurnController:
         self.bidder.observe(snap)
         traffic = self.agents_index.traffic(snap)
         self.box.observe(snap)
-        if self.gridlock is not None:
-            self.gridlock.update(snap.time_s)
+        self.gridlock.observe(snap)
         in_network = set(snap.ids)
         commands: list[Command] = []
         for jid, j in self.junctions.items():
@@ -331,15 +329,17 @@ class TurnController:
         links = {v: self._movement(j, snap, leads[v]) for v in pending}
         by_index = j.model.links_by_index()
         exits = {v: by_index[k].to_lane for v, k in links.items() if k is not None}
-        guard = self.gridlock if self.gridlock is not None and self.gridlock.active else None
-        if guard is not None:  # a gridlock is being dissolved: its exits go first
-            pending.sort(key=lambda v: not guard.leaves(snap.lane[leads[v]], exits.get(v, "")))
+        gridlock = self.gridlock
+        if gridlock.dissolving:  # its exits go first
+            pending.sort(key=lambda v: not gridlock.leaves(snap.lane[leads[v]], exits.get(v, "")))
         ahead: list[int | None] = []  # movements of agents ahead in the order still waiting
         held_ahead: list[int | None] = []  # ...of those, the held (not flowing) ones
         for v in pending:
             i = leads[v]
             link = links[v]
             busy = self.chain.busy(j, snap.lane[i])
+            if exits.get(v) in self.box.filling:
+                gridlock.note_queued(snap.lane[i], exits[v])  # a gridlock forming?
             if snap.lane[i] in j.model.flowing_lanes:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
                 # slows down to open the gap; it is never held
@@ -356,11 +356,9 @@ class TurnController:
             if free and not self.chain.path_clear(j.model.id, link):
                 free = False  # it could not stop behind this junction: wait for the next one
             if not self.box.has_room(j.model, link):
-                if self.gridlock is not None:
-                    self.gridlock.note_blocked(snap.lane[i], exits[v])
                 continue  # don't block the box: it keeps its turn, others may go meanwhile
-            if guard is not None and not guard.admits(snap.lane[i], exits.get(v, "")):
-                continue  # not into a gridlock's lane from outside: it keeps its turn
+            if not gridlock.may_enter(snap.lane[i], exits.get(v, "")):
+                continue  # not into a gridlock's (or a full cycle's) lane: it keeps its turn
             if free:
                 cmds += self._go(j, v, link, now, forced=False)
             else:
@@ -372,7 +370,7 @@ class TurnController:
                 for v in pending
                 if v in j.held
                 and self.box.has_room(j.model, links[v])
-                and (guard is None or guard.admits(snap.lane[leads[v]], exits.get(v, "")))
+                and gridlock.may_enter(snap.lane[leads[v]], exits.get(v, ""))
             ]
             if waiting:
                 v = waiting[0]
@@ -385,6 +383,9 @@ class TurnController:
     def _go(
         self, j: _Junction, v: str, link: int | None, now: float, forced: bool
     ) -> list[Command]:
+        if link is not None:
+            move = j.model.links_by_index()[link]
+            self.gridlock.note_entry(v, move.from_lane, move.to_lane)
         j.held.discard(v)
         j.released[v] = link
         j.last_progress_s = now
