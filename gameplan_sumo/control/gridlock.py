@@ -2,7 +2,8 @@
 cycles found while they form and dissolved (pure).
 
 *Short cycles* (:class:`CycleReserve`): the lanes around a block, or a small roundabout's
-ring, form cycles of at most ``MAX_RESERVED_CYCLE`` lanes, known from the network. A cycle
+ring, form cycles of at most ``MAX_RESERVED_CYCLE`` lanes, known from the network (U-turns
+left out). A cycle
 whose lanes are all full, each lead waiting for the next lane, can never move again. So a
 vehicle from outside may enter a lane of such a cycle only while the cycle keeps room for
 ``reserve`` more vehicles after it: with a free place a full cycle still turns, and its
@@ -205,7 +206,14 @@ class GridlockPrevention:
         found: list[GridlockFound],
     ) -> None:
         """``lane_junction``: approach lane -> (its junction, distance to its stop line [m])."""
-        moves = [(k.from_lane, k.via_lane, k.to_lane) for j in junctions for k in j.links]
+        # a cycle through a U-turn (a short two-way street turned at both ends) is no
+        # standing risk; reserving it would hold back the street's ordinary traffic
+        moves = [
+            (k.from_lane, k.via_lane, k.to_lane)
+            for j in junctions
+            for k in j.links
+            if k.direction.lower() != "t"
+        ]
         ends = {lane: end for lane, (_, end) in lane_junction.items()}
         self.reserve = (
             CycleReserve(moves, ends, settings.cycle_reserve_veh)
