@@ -134,7 +134,7 @@ METRICS: tuple[Metric, ...] = (
     Metric("deadlocks", "deadlocks", "per run", "count"),
     Metric("deadlocks_unresolved", "unresolved deadlocks", "per run", "count"),
     Metric("deadlocks_in_cycles", "deadlocks in a waits-for cycle", "per run", "count"),
-    Metric("gridlock_cycles", "gridlocks dissolved by the controller", "per run", "count"),
+    Metric("gridlock_cycles", "waits-for cycles found by the controller", "per run", "count"),
     Metric("forced_releases", "watchdog releases", "per run", "count"),
     Metric("defections", "defections", "per run", "count"),
     Metric("time_welfare", "welfare v/t", "1/s per vehicle", "mean"),
