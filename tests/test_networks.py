@@ -17,6 +17,8 @@ EXPECTED = {
     "intersection_priority": ({"C"}, 8, 12),
     "roundabout": ({"RN", "RW", "RS", "RE"}, 2, 16),
     "merge": ({"Z"}, 3, 2),
+    # ring A-B-C-D: every arm reaches the four exits round the ring (no U-turns)
+    "ring-block": ({"A", "B", "C", "D"}, 2, 16),
     # 10 x 10 grid: 40 entries, each reaching every one of the 40 exits (its own included,
     # around a block)
     "city-grid": ({f"{c}{r}" for c in "ABCDEFGHIJ" for r in range(10)}, 4, 1600),

@@ -105,6 +105,15 @@ BUNDLED: dict[str, NetworkSource] = {
             "highway on-ramp: 2-lane main road + 1-lane ramp zipping at junction Z",
         ),
         NetworkSource(
+            "ring-block",
+            "ring-block",
+            "ring-block.nod.xml",
+            "ring-block.edg.xml",
+            None,
+            "4 right_before_left junctions around a 60 m block, one lane each way round "
+            "(clockwise ring A-B-C-D), an arm in and out at each (gridlock studies)",
+        ),
+        NetworkSource(
             "city-grid",
             "city-grid",
             "",
