@@ -51,12 +51,13 @@ def snap(t, vehicles):
     return make_snapshot(t, vehicles, lambda lane: NEXT.get(lane, "C2E"))
 
 
-def controller(concurrent=True, bidder=None, junction=JUNCTION, merge_gap_s=3.0):
+def controller(concurrent=True, bidder=None, junction=JUNCTION, junctions=None, **settings):
+    """A FIFO-strategy controller of ``junctions`` (default: C alone); ``settings``: control keys."""
     return TurnController(
-        {"C": junction},
+        junctions or {"C": junction},
         bidder or FifoBids(),
         "fifo",
-        ControlConfig(merge_gap_s=merge_gap_s),
+        ControlConfig(**settings),
         concurrent,
         np.random.default_rng(0),
     )

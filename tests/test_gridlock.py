@@ -7,19 +7,16 @@ from __future__ import annotations
 import json
 import subprocess
 
-import numpy as np
 import pandas as pd
 import pytest
 
-from gameplan_sumo.control import ControlConfig
 from gameplan_sumo.control.gridlock import CycleReserve, GridlockGuard, cycles, short_cycles
-from gameplan_sumo.control.turns import TurnController
 from gameplan_sumo.model.commands import Release
 from gameplan_sumo.model.network import JunctionModel, Link
 from gameplan_sumo.sumo.binaries import binary
 
 from .conftest import make_snapshot
-from .test_control import FixedBids
+from .test_control import FixedBids, controller
 
 
 def test_cycles_are_the_strongly_connected_groups_of_the_waits_for_graph():
@@ -79,13 +76,8 @@ def _ring_of_two():
 
 
 def _controller(bids, gridlock_clear_s=20.0):
-    return TurnController(
-        _ring_of_two(),
-        FixedBids(bids),
-        "fifo",
-        ControlConfig(gridlock_clear_s=gridlock_clear_s),
-        True,
-        np.random.default_rng(0),
+    return controller(
+        bidder=FixedBids(bids), junctions=_ring_of_two(), gridlock_clear_s=gridlock_clear_s
     )
 
 

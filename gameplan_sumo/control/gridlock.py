@@ -157,22 +157,22 @@ class GridlockGuard:
     found: list[GridlockFound] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        #: (lane of a waiting lead, the exit lane it waits for) noted this step
-        self._blocked: set[tuple[str, str]] = set()
+        #: (lane of a waiting lead, the filling exit lane it waits for) noted this step
+        self._queued: set[tuple[str, str]] = set()
         #: lane of a standing or recent cycle -> when the cycle was last seen on it [s]
         self._lanes: dict[str, float] = {}
 
     def note_queued(self, from_lane: str, exit_lane: str) -> None:
         """The lead on ``from_lane`` waits to go onto ``exit_lane``, which is filling up."""
         if exit_lane in self.lane_junction:
-            self._blocked.add((from_lane, exit_lane))
+            self._queued.add((from_lane, exit_lane))
 
     def update(self, now_s: float) -> None:
         """Find the cycles among the waits noted since the last update; forget cycles not
         seen for ``clear_s``."""
-        blocked, self._blocked = self._blocked, set()
-        if blocked:
-            for lanes in cycles(blocked):
+        queued, self._queued = self._queued, set()
+        if queued:
+            for lanes in cycles(queued):
                 if not lanes.issubset(self._lanes):
                     junctions = sorted({self.lane_junction.get(lane, "") for lane in lanes})
                     self.found.append(GridlockFound(now_s, tuple(junctions), tuple(sorted(lanes))))
@@ -215,11 +215,9 @@ class GridlockPrevention:
             if k.direction.lower() != "t"
         ]
         ends = {lane: end for lane, (_, end) in lane_junction.items()}
-        self.reserve = (
-            CycleReserve(moves, ends, settings.cycle_reserve_veh)
-            if settings.cycle_reserve_veh > 0
-            else None
-        )
+        reserve = CycleReserve(moves, ends, settings.cycle_reserve_veh)
+        #: None when switched off or when the network has no short cycle (nothing to count)
+        self.reserve = reserve if settings.cycle_reserve_veh > 0 and reserve.cycles else None
         self.guard = (
             GridlockGuard(
                 {lane: jid for lane, (jid, _) in lane_junction.items()},
