@@ -228,7 +228,8 @@ def test_a_refused_hold_makes_an_uncontrolled_arrival_that_blocks_its_foes():
     cmds = ctl.decide(snap(0, [("a", "N2C_0", 97, 12), ("x", ":C_1_0", 1, 5)]))
     hold = next(c for c in cmds if isinstance(c, HoldAtStopLine) and c.vehicle == "a")
     ctl.note_refused([CommandRefused(hold, "too close to brake")], 0.0)
-    assert ctl.unheld_arrivals == 1 and "a" not in ctl.held_agents("C")
+    assert ("a", "unheld") in [(e.vehicle, e.how) for e in ctl.events.entries]
+    assert "a" not in ctl.held_agents("C")
     # b (W->E) conflicts with a's N->S movement: it waits while a approaches and crosses
     cmds = ctl.decide(snap(1, [("a", "N2C_0", 99, 10), ("b", "W2C_0", 99, 0)]))
     assert "a" not in released(cmds), "nothing to release: a goes anyway"

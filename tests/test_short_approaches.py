@@ -5,7 +5,9 @@ movement go meanwhile."""
 from __future__ import annotations
 
 from gameplan_sumo.control.chain import ShortApproaches, short_approaches
+from gameplan_sumo.control.network import ControlledNetwork
 from gameplan_sumo.control.state import JunctionState
+from gameplan_sumo.model.agents import ActiveAgentIndex
 from gameplan_sumo.model.network import JunctionModel, Link
 
 A = JunctionModel(
@@ -34,7 +36,8 @@ B = JunctionModel(
 def _chain():
     models = {"A": A, "B": B}
     state = {jid: JunctionState(m) for jid, m in models.items()}
-    return ShortApproaches(models, state), state
+    network = ControlledNetwork(models, ActiveAgentIndex(models.values(), 50.0))
+    return ShortApproaches(network, state), state
 
 
 def test_movements_onto_a_short_approach_of_another_junction_are_found():
@@ -52,6 +55,6 @@ def test_a_committed_vehicle_blocks_conflicting_releases_at_the_next_junction():
     chain, state = _chain()
     chain.commit("A", "v", (0,))
     assert state["B"].committed["v"] == ((0,), "A", "AB_0")
-    assert chain.busy(state["B"], "NB_0") == [0], "B's cross traffic must wait for v"
-    assert chain.busy(state["B"], "AB_0") == [], "vehicles ahead of v on its lane may go"
+    assert state["B"].busy("NB_0") == [0], "B's cross traffic must wait for v"
+    assert state["B"].busy("AB_0") == [], "vehicles ahead of v on its lane may go"
     assert chain.goes_on("B", "v", 0) is False and chain.goes_on("A", "v", 0) is True

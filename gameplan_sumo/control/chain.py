@@ -10,9 +10,12 @@ there, with no hold): the next junction releases nothing that conflicts with it 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from ..model.agents import JunctionTraffic
-from ..model.network import MIN_APPROACH_M, JunctionModel
+from ..model.network import MIN_APPROACH_M, JunctionModel, Lane
 from ..model.snapshot import Snapshot
+from .network import ControlledNetwork
 from .state import JunctionState
 
 
@@ -33,39 +36,23 @@ def short_approaches(
             bid = short.get(link.to_lane)
             if bid is None or bid == jid:
                 continue
-            edge = link.to_lane.rsplit("_", 1)[0]
+            edge = Lane.of(link.to_lane).edge
             b = junctions[bid]
-            cands = tuple(c.index for c in b.links if c.from_lane.rsplit("_", 1)[0] == edge)
+            cands = tuple(c.index for c in b.links if Lane.of(c.from_lane).edge == edge)
             if cands:
                 out[(jid, link.index)] = (bid, link.to_lane, cands)
     return out
 
 
 class ShortApproaches:
-    """Reads and updates the controller's per-junction state (``released``: vehicle -> link;
-    ``committed``: vehicle -> (links it may take, junction it comes from, lane it comes onto))."""
+    """Which movements lead onto another junction's short approach, and the commitments
+    made there (``JunctionState.committed``: vehicle -> (links it may take, junction it comes
+    from, lane it comes onto)); released vehicles are admitted by the controller."""
 
-    def __init__(self, models: dict[str, JunctionModel], state: dict[str, JunctionState]) -> None:
-        self.next = short_approaches(models)
-        self._models = models
+    def __init__(self, network: ControlledNetwork, state: dict[str, JunctionState]) -> None:
+        self.next = short_approaches(network.models)
+        self._network = network
         self._state = state
-        self._via = {link.via_lane: link for j in models.values() for link in j.links}
-
-    def _conflicts(self, jid: str, link: int | None, others: list[int | None]) -> bool:
-        if link is None:
-            return bool(others)
-        model = self._models[jid]
-        return any(o is None or model.conflict(link, o) for o in others)
-
-    def busy(self, j: JunctionState, lane: str = "") -> list[int | None]:
-        """Movements taken at ``j``: released vehicles still on it, and every movement a
-        vehicle committed to it may take (but not for vehicles on ``lane``, the lane it
-        comes onto: it will queue behind them)."""
-        busy = list(j.released.values())
-        for links, _, onto in j.committed.values():
-            if onto != lane:
-                busy += links
-        return busy
 
     def path_clear(self, jid: str, link: int | None, seen: tuple[str, ...] = ()) -> bool:
         """Could a vehicle let go on ``link`` at ``jid`` cross the junctions it reaches from
@@ -75,8 +62,9 @@ class ShortApproaches:
         if nxt is None or nxt[0] in seen:
             return True
         bid, lane, links = nxt
-        busy = self.busy(self._state[bid], lane)
-        return not any(self._conflicts(bid, c, busy) for c in links) and all(
+        busy = self._state[bid].busy(lane)
+        model = self._network.models[bid]
+        return not any(model.conflicts_with_any(c, busy) for c in links) and all(
             self.path_clear(bid, c, (*seen, jid)) for c in links
         )
 
@@ -122,13 +110,13 @@ class ShortApproaches:
         traffic: JunctionTraffic,
         present: set[str],
         in_network: set[str],
-    ) -> list[str]:
-        """Committed vehicles that have arrived at ``j`` are released there on the movement
-        they take (no hold: they could not stop), and returned; ones that went elsewhere are
+    ) -> Iterator[tuple[str, int | None]]:
+        """Committed vehicles that have arrived at ``j``, with the movement they take (to be
+        released there with no hold: they could not stop); ones that went elsewhere are
         forgotten."""
         if not j.committed:
-            return []
-        model, arrived = j.model, []
+            return
+        network, jid = self._network, j.model.id
         on = {snap.ids[i]: i for idx in traffic.on_lanes.values() for i in idx}
         inside = {snap.ids[i]: i for i in traffic.inside}
         for v, (_, src, _) in list(j.committed.items()):
@@ -136,16 +124,11 @@ class ShortApproaches:
                 del j.committed[v]
                 if v in j.released:
                     continue
-                if v in on:
-                    i = on[v]
-                    link = model.link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
-                else:
-                    link = self._via.get(snap.lane[inside[v]])
-                j.held.discard(v)
-                j.released[v] = link.index if link else None
-                j.last_progress_s = snap.time_s
-                arrived.append(v)
-                self.commit(model.id, v, (j.released[v],))
-            elif v not in present and (v not in in_network or not self.coming(model.id, v, src)):
+                link = (
+                    network.movement_of(jid, snap, on[v])
+                    if v in on
+                    else network.entered_by(snap.lane[inside[v]])
+                )
+                yield v, link.index if link else None
+            elif v not in present and (v not in in_network or not self.coming(jid, v, src)):
                 del j.committed[v]
-        return arrived

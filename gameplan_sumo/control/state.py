@@ -1,4 +1,8 @@
-"""The controller's mutable state of one junction (see ``gameplan_sumo/control/turns.py``)."""
+"""The controller's mutable state of one junction (see ``gameplan_sumo/control/turns.py``).
+
+Only :class:`JunctionState`'s own methods change who is held, released or committed, so the
+bookkeeping of a release is written once.
+"""
 
 from __future__ import annotations
 
@@ -29,3 +33,51 @@ class JunctionState:
     #: the lane they come onto).
     committed: dict[str, tuple[tuple[int, ...], str, str]] = field(default_factory=dict)
     last_progress_s: float = 0.0
+
+    @property
+    def idle(self) -> bool:
+        """Nothing held, released, slowed, committed or waiting here."""
+        return not (self.held or self.released or self.slowed or self.agents or self.committed)
+
+    def rest(self, now_s: float) -> None:
+        """Nobody is here: nothing to remember; the watchdog counts from the next arrival."""
+        self.zone_entry_s.clear()
+        self.active_since.clear()
+        self.last_progress_s = now_s
+
+    def release(self, vehicle: str, link: int | None, progress_s: float | None) -> None:
+        """``vehicle`` goes onto the junction on movement ``link`` (None: unknown); with
+        ``progress_s`` [s] it counts as the junction's latest progress (for the watchdog)."""
+        self.held.discard(vehicle)
+        self.released[vehicle] = link
+        if progress_s is not None:
+            self.last_progress_s = progress_s
+
+    def left(self, vehicle: str, now_s: float) -> int | None:
+        """A released ``vehicle`` has left the junction: forget it; return its movement."""
+        link = self.released.pop(vehicle)
+        self.forget(vehicle)
+        self.last_progress_s = now_s
+        return link
+
+    def forget(self, vehicle: str) -> None:
+        """``vehicle`` is gone (left, teleported or removed): no hold, no waiting time."""
+        self.held.discard(vehicle)
+        self.zone_entry_s.pop(vehicle, None)
+        self.active_since.pop(vehicle, None)
+
+    def busy(self, lane: str = "") -> list[int | None]:
+        """Movements taken here: released vehicles still on the junction, and every movement
+        a vehicle committed here may take (but not for vehicles on ``lane``, the lane it
+        comes onto: they are ahead of it)."""
+        busy = list(self.released.values())
+        for links, _, onto in self.committed.values():
+            if onto != lane:
+                busy += links
+        return busy
+
+    def waiting(self) -> list[str]:
+        """The turn order's vehicles that have not gone yet (first to go first)."""
+        if self.result is None:
+            return []
+        return [v for v in self.result.order if v not in self.released]

@@ -7,10 +7,11 @@ One pass per step over all controlled junctions (sees only snapshots, returns co
 2. the active agents of a junction are the lead vehicles of its incoming lanes inside the
    control zone; whenever that set changes, a new auction orders them (vehicles already
    released keep their place);
-3. agents are released in auction order: an agent goes when its movement conflicts with
-   no released vehicle still on the junction and with no agent ahead of it that has not
-   gone yet (``concurrent: true``), or only when the junction is empty and it is first
-   (``concurrent: false``, the paper's one at a time);
+3. agents are released in auction order: an agent goes when no release rule objects
+   (``gameplan_sumo/control/rules.py``): its movement conflicts with no released vehicle
+   still on the junction and with no agent ahead of it that has not gone yet
+   (``concurrent: true``), or only when the junction is empty and it is first
+   (``concurrent: false``, the paper's one at a time); and more rules below;
 4. traffic on flowing lanes (a roundabout's ring, a highway's main road) is never stopped:
    when a conflicting vehicle has been released before it, it is slowed to open a gap;
 5. a watchdog releases the first agent when nothing has moved for ``watchdog_s`` (the
@@ -38,7 +39,7 @@ from ..model.commands import (
     SetSpeedMode,
     SpeedMode,
 )
-from ..model.network import JunctionModel
+from ..model.network import JunctionModel, Lane
 from ..model.snapshot import Snapshot
 from .auction import run_auction
 from .bidding import Bidder
@@ -47,8 +48,10 @@ from .chain import ShortApproaches
 from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
 from .flowing import FlowingTraffic
 from .gridlock import GridlockPrevention
+from .network import ControlledNetwork
+from .rules import Candidate, ReleasePass, default_rules, objection
 from .settings import ControlConfig
-from .state import JunctionState as _Junction
+from .state import JunctionState
 
 
 class TurnController:
@@ -69,28 +72,18 @@ class TurnController:
         self.settings = settings
         self.concurrent = concurrent
         self.rng = rng
-        self.junctions = {jid: _Junction(j) for jid, j in junctions.items()}
-        #: Where the agents are (the run's shared index, or one of its own).
-        self.agents_index = index or ActiveAgentIndex(junctions.values(), settings.zone_length_m)
-        self._lane = self.agents_index.lanes
-        self.flowing = FlowingTraffic(
-            settings, {lane: end for lane, (_, end) in self._lane.items()}
-        )
-        #: Own length of every lane a hold may be placed on (incoming lanes, feeders) [m].
-        self._own_length = {
-            lane: length
-            for j in junctions.values()
-            for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
-        }
-        self._own_length.update({f.lane: f.length_m for j in junctions.values() for f in j.feeders})
-        self._via = {
-            link.via_lane: (jid, link.index) for jid, j in junctions.items() for link in j.links
-        }
+        index = index or ActiveAgentIndex(junctions.values(), settings.zone_length_m)
+        #: The controlled junctions, their lanes and movements, looked up in one place.
+        self.network = ControlledNetwork(junctions, index)
+        self.junctions = {jid: JunctionState(j) for jid, j in junctions.items()}
+        #: Every incoming lane of a controlled junction (where drivers meet the controller).
+        self.controlled_lanes = self.network.controlled_lanes
+        #: What the controller did (the evaluation side adds valuations, welfare, outcomes).
+        self.events = ControllerEvents()
         #: Joint releases: a vehicle let go onto an approach of another controlled junction
         #: too short to stop on goes through there too.
-        self.chain = ShortApproaches(junctions, self.junctions)
-        #: Every incoming lane of a controlled junction (where drivers meet the controller).
-        self.controlled_lanes = frozenset(self._lane)
+        self.chain = ShortApproaches(self.network, self.junctions)
+        self.flowing = FlowingTraffic(settings, self.network.stop_line_m)
         #: Don't block the box: which exit lanes have no room right now.
         self.box = BoxGuard(
             junctions.values(),
@@ -98,18 +91,15 @@ class TurnController:
             settings.exit_slow_m_s,
             settings.gridlock_room_m if settings.gridlock_clear_s > 0 else 0.0,
         )
-        #: vehicle -> (junction, movement) of its latest hold, to place a refused one.
-        self._hold_of: dict[str, tuple[str, int | None]] = {}
-        #: Vehicles whose hold SUMO refused: driven through as uncontrolled arrivals.
-        self.unheld_arrivals = 0
-        self._next_auction = 0
-        #: What the controller did (the evaluation side adds valuations, welfare, outcomes).
-        self.events = ControllerEvents()
         #: Short cycles kept from filling up; waits-for cycles found and dissolved.
         self.gridlock = GridlockPrevention(
-            junctions.values(), self._lane, settings, self.events.gridlocks
+            junctions.values(), self.network.approaches, settings, self.events.gridlocks
         )
-        self.defected: set[str] = set()
+        #: Why a held agent may not go yet, asked in this order.
+        self.rules = default_rules(self.box, self.gridlock, self.flowing, self.chain)
+        #: held vehicle -> (junction, movement) of its hold, to place a refused one.
+        self._hold_of: dict[str, tuple[str, int | None]] = {}
+        self._next_auction = 0
 
     # -- what drivers are told (the TurnOrderControl interface) ---------------------------
 
@@ -118,13 +108,12 @@ class TurnController:
         return tuple(self.junctions)
 
     def movement(self, junction: str, lane: str, next_edge: str) -> int | None:
-        link = self.junctions[junction].model.link_for(lane, next_edge)
+        link = self.network.movement(junction, lane, next_edge)
         return link.index if link else None
 
     def turn_order(self, jid: str) -> tuple[str, ...]:
         """The current turn order at ``jid`` (vehicles still waiting, first to go first)."""
-        j = self.junctions[jid]
-        return tuple(v for v in j.result.order if v not in j.released) if j.result else ()
+        return tuple(self.junctions[jid].waiting())
 
     def held_agents(self, jid: str) -> list[str]:
         """Active agents at ``jid`` that are being held, sorted (set order varies between
@@ -138,86 +127,116 @@ class TurnController:
     def note_defection(self, vehicle: str, jid: str, link: int | None, now_s: float) -> None:
         """A driver broke form: it is no longer held, and blocks conflicting movements
         until it has left the junction."""
-        j = self.junctions[jid]
-        j.held.discard(vehicle)
-        j.released[vehicle] = link
-        self.chain.commit(jid, vehicle, (link,))
-        self.defected.add(vehicle)
-        self._log_crossing(j, vehicle, now_s, "defected")
+        self._admit(self.junctions[jid], vehicle, link, now_s, "defected", progress=False)
 
-    def _log_crossing(self, j: _Junction, v: str, now: float, how: EntryKind) -> None:
+    def note_refused(self, refused: list[CommandRefused], now_s: float) -> None:
+        """SUMO refused these commands. A vehicle whose hold was refused (too close to brake,
+        an approach too short) cannot be stopped: it is an uncontrolled arrival, and blocks
+        conflicting movements until it has left the junction."""
+        for r in refused:
+            if not isinstance(r.command, HoldAtStopLine):
+                continue
+            v = r.command.vehicle
+            jid, link = self._hold_of.get(v, (None, None))
+            j = self.junctions.get(jid) if jid is not None else None
+            if j is not None and v in j.held:
+                self._admit(j, v, link, now_s, "unheld", progress=False)
+
+    def _admit(
+        self,
+        j: JunctionState,
+        v: str,
+        link: int | None,
+        now: float,
+        how: EntryKind,
+        progress: bool = True,
+    ) -> None:
+        """``v`` goes onto ``j`` on ``link``: released there, its entry logged, and committed
+        to the junctions behind it that it cannot stop before; ``progress``: it counts as the
+        junction's latest progress for the watchdog."""
+        j.release(v, link, now if progress else None)
+        self._hold_of.pop(v, None)
         self.events.entries.append(
             JunctionEntry(j.model.id, v, how, now, j.active_since.get(v, now))
         )
+        self.chain.commit(j.model.id, v, (link,))
 
     # -- the step --------------------------------------------------------------------------
 
     def decide(self, snap: Snapshot) -> list[Command]:
         self.bidder.observe(snap)
-        traffic = self.agents_index.traffic(snap)
+        traffic = self.network.index.traffic(snap)
         self.box.observe(snap)
         self.gridlock.observe(snap)
         in_network = set(snap.ids)
         commands: list[Command] = []
         for jid, j in self.junctions.items():
             t = traffic[jid]
-            busy = t.on_lanes or t.inside or t.in_transit
-            if not (busy or j.held or j.released or j.slowed or j.agents or j.committed):
-                j.zone_entry_s.clear()  # nobody here: nothing to decide, nothing to remember
-                j.active_since.clear()
-                j.last_progress_s = snap.time_s  # the watchdog counts from the next arrival
+            if not (t.on_lanes or t.inside or t.in_transit) and j.idle:
+                j.rest(snap.time_s)
                 continue
             commands += self._junction_step(j, snap, t, in_network)
         return commands
 
     def _junction_step(
-        self, j: _Junction, snap: Snapshot, traffic: JunctionTraffic, in_network: set[str]
+        self, j: JunctionState, snap: Snapshot, traffic: JunctionTraffic, in_network: set[str]
     ) -> list[Command]:
-        model, now = j.model, snap.time_s
-        on_lanes, inside = traffic.on_lanes, traffic.inside
+        now = snap.time_s
         cmds: list[Command] = []
         present: set[str] = set()
         if j.released or j.held or j.committed:
-            present = {snap.ids[i] for idx in on_lanes.values() for i in idx} | {
-                snap.ids[i] for i in (*inside, *traffic.in_transit)
+            present = {snap.ids[i] for idx in traffic.on_lanes.values() for i in idx} | {
+                snap.ids[i] for i in (*traffic.inside, *traffic.in_transit)
             }
         # 0. vehicles let go upstream into a too-short approach: released here on arrival
-        for v in self.chain.arrivals(j, snap, traffic, present, in_network):
-            self._log_crossing(j, v, now, "unheld")
-        # 1. vehicles that left the junction
-        for v in [v for v in j.released if v not in present]:
-            link = j.released.pop(v)
-            j.zone_entry_s.pop(v, None)
-            j.active_since.pop(v, None)
-            j.last_progress_s = now
-            if v in in_network and not self.chain.goes_on(j.model.id, v, link):
-                cmds.append(SetSpeedMode(v, SpeedMode.default()))
-            self.defected.discard(v)
-        for v in [v for v in j.held if v not in present]:
-            j.held.discard(v)  # left without a release: teleported or removed
-            j.zone_entry_s.pop(v, None)
-            j.active_since.pop(v, None)
+        for v, link in self.chain.arrivals(j, snap, traffic, present, in_network):
+            self._admit(j, v, link, now, "unheld")
+        cmds += self._forget_gone(j, present, in_network, now)
         # 2. vehicles on the junction that nobody released (flowing traffic, failed holds)
-        for i in inside:
+        for i in traffic.inside:
             v = snap.ids[i]
             if v not in j.released:
-                j.held.discard(v)
-                j.released[v] = self._via.get(snap.lane[i], (None, None))[1]
-                j.last_progress_s = now
-                self._log_crossing(j, v, now, "unheld")
-                self.chain.commit(j.model.id, v, (j.released[v],))
-        # 3. holds, zone entries, active agents
-        zone, ids, pos, nxt = (
-            self.agents_index.zone_length_m,
-            snap.ids,
-            snap.lane_pos_m,
-            snap.next_edge,
-        )
+                link = self.network.entered_by(snap.lane[i])
+                self._admit(j, v, link.index if link else None, now, "unheld")
+        leads = self._holds_and_agents(j, snap, traffic, cmds)
+        # 4. a new auction when the set of active agents changes
+        agents = frozenset(leads)
+        if agents != j.agents:
+            j.agents = agents
+            if agents:
+                self._auction(j, snap, leads, traffic.on_lanes, now)
+        # 5. releases in turn order, slowing flowing traffic that must yield
+        cmds += self._release(j, snap, leads, traffic.on_lanes, now)
+        return cmds
+
+    def _forget_gone(
+        self, j: JunctionState, present: set[str], in_network: set[str], now: float
+    ) -> list[Command]:
+        """1. Released vehicles that left the junction get SUMO's own checks back (unless
+        let go at the next junction too); held ones that vanished are forgotten."""
+        cmds: list[Command] = []
+        for v in [v for v in j.released if v not in present]:
+            link = j.left(v, now)
+            if v in in_network and not self.chain.goes_on(j.model.id, v, link):
+                cmds.append(SetSpeedMode(v, SpeedMode.default()))
+        for v in [v for v in j.held if v not in present]:
+            j.forget(v)  # left without a release: teleported or removed
+            self._hold_of.pop(v, None)
+        return cmds
+
+    def _holds_and_agents(
+        self, j: JunctionState, snap: Snapshot, traffic: JunctionTraffic, cmds: list[Command]
+    ) -> dict[str, int]:
+        """3. Holds for every vehicle newly seen on a stoppable approach, zone entries; returns
+        the active agents (vehicle -> snapshot index)."""
+        model, now = j.model, snap.time_s
+        zone, ids, pos, nxt = self.network.zone_length_m, snap.ids, snap.lane_pos_m, snap.next_edge
         released, held, zone_entry = j.released, j.held, j.zone_entry_s
+        stop_line_m = self.network.stop_line_m
         leads: dict[str, int] = {}
-        for lane, idx in on_lanes.items():
+        for lane, idx in traffic.on_lanes.items():
             flowing = lane in model.flowing_lanes
-            stop_line = self._lane[lane][1]
+            stop_line = stop_line_m[lane]
             for i in idx:
                 v = ids[i]
                 if v in released:
@@ -232,47 +251,21 @@ class TurnController:
             if v not in released and stop_line - pos[lead] <= zone:
                 leads[v] = lead
                 j.active_since.setdefault(v, now)
-        # 4. a new auction when the set of active agents changes
-        agents = frozenset(leads)
-        if agents != j.agents:
-            j.agents = agents
-            if agents:
-                self._auction(j, snap, leads, on_lanes, now)
-        # 5. releases in turn order, slowing flowing traffic that must yield
-        cmds += self._release(j, snap, leads, on_lanes, now)
-        return cmds
+        return leads
 
     def _hold(self, model: JunctionModel, v: str, lane: str, next_edge: str) -> HoldAtStopLine:
         """Stop at the end of the lane that leads to the vehicle's next edge (on a feeder of a
         too-short approach: at the feeder's end)."""
         link = model.link_for(lane, next_edge)
         self._hold_of[v] = (model.id, link.index if link else None)
-        stop_lane = link.from_lane if link and link.from_lane in self._own_length else lane
-        edge, index = stop_lane.rsplit("_", 1)
-        pos = self._own_length[stop_lane] - self.settings.stop_before_end_m
-        return HoldAtStopLine(v, edge, int(index), max(0.0, pos))
-
-    def note_refused(self, refused: list[CommandRefused], now_s: float) -> None:
-        """SUMO refused these commands. A vehicle whose hold was refused (too close to brake,
-        an approach too short) cannot be stopped: it is an uncontrolled arrival, and blocks
-        conflicting movements until it has left the junction."""
-        for r in refused:
-            if not isinstance(r.command, HoldAtStopLine):
-                continue
-            v = r.command.vehicle
-            jid, link = self._hold_of.get(v, (None, None))
-            j = self.junctions.get(jid) if jid is not None else None
-            if j is None or v not in j.held:
-                continue
-            j.held.discard(v)
-            j.released[v] = link
-            self.unheld_arrivals += 1
-            self._log_crossing(j, v, now_s, "unheld")
-            self.chain.commit(j.model.id, v, (link,))
+        own = self.network.own_length_m
+        stop_lane = Lane.of(link.from_lane if link and link.from_lane in own else lane)
+        pos = own[stop_lane.id] - self.settings.stop_before_end_m
+        return HoldAtStopLine(v, stop_lane.edge, stop_lane.index, max(0.0, pos))
 
     def _auction(
         self,
-        j: _Junction,
+        j: JunctionState,
         snap: Snapshot,
         leads: dict[str, int],
         on_lanes: dict[str, list[int]],
@@ -303,94 +296,75 @@ class TurnController:
             )
         )
 
-    def _movement(self, j: _Junction, snap: Snapshot, i: int) -> int | None:
-        link = j.model.link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
-        return link.index if link else None
-
-    def _conflicts(self, j: _Junction, link: int | None, others: list[int | None]) -> bool:
-        if link is None:
-            return bool(others)  # unknown movement: assume the worst
-        return any(o is None or j.model.conflict(link, o) for o in others)
-
     def _release(
         self,
-        j: _Junction,
+        j: JunctionState,
         snap: Snapshot,
         leads: dict[str, int],
         on_lanes: dict[str, list[int]],
         now: float,
     ) -> list[Command]:
-        s, cmds = self.settings, []
+        cmds: list[Command] = []
         if j.result is None:
             return cmds
-        pending = [v for v in j.result.order if v in leads and v not in j.released]
+        pending = [v for v in j.waiting() if v in leads]
         if not pending and not j.slowed:
             return cmds
-        links = {v: self._movement(j, snap, leads[v]) for v in pending}
-        by_index = j.model.links_by_index()
-        exits = {v: by_index[k].to_lane for v, k in links.items() if k is not None}
-        gridlock = self.gridlock
-        if gridlock.dissolving:  # its exits go first
-            pending.sort(key=lambda v: not gridlock.leaves(snap.lane[leads[v]], exits.get(v, "")))
-        ahead: list[int | None] = []  # movements of agents ahead in the order still waiting
-        held_ahead: list[int | None] = []  # ...of those, the held (not flowing) ones
+        model, jid, gridlock = j.model, j.model.id, self.gridlock
+        by_index = model.links_by_index()
+        candidates = {}
         for v in pending:
-            i = leads[v]
-            link = links[v]
-            busy = self.chain.busy(j, snap.lane[i])
-            if exits.get(v) in self.box.filling:
-                gridlock.note_queued(snap.lane[i], exits[v])  # a gridlock forming?
-            if snap.lane[i] in j.model.flowing_lanes:
+            link = self.network.index_of(jid, snap, leads[v])
+            exit_lane = by_index[link].to_lane if link is not None else ""
+            candidates[v] = Candidate(v, snap.lane[leads[v]], link, exit_lane)
+        if gridlock.dissolving:  # its exits go first
+            pending.sort(
+                key=lambda v: not gridlock.leaves(candidates[v].lane, candidates[v].exit_lane)
+            )
+        walk = ReleasePass(j, snap, on_lanes, self.concurrent)
+        for v in pending:
+            c = candidates[v]
+            if c.exit_lane in self.box.filling:
+                gridlock.note_queued(c.lane, c.exit_lane)  # a gridlock forming?
+            if c.lane in model.flowing_lanes:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
                 # slows down to open the gap; it is never held
-                must_yield = self._conflicts(j, link, busy) or self._conflicts(j, link, held_ahead)
-                cmds += self.flowing.yield_to(j.slowed, v, snap.speed_m_s[i], must_yield)
-                ahead.append(link)
+                must_yield = model.conflicts_with_any(
+                    c.link, j.busy(c.lane)
+                ) or model.conflicts_with_any(c.link, walk.held_ahead)
+                cmds += self.flowing.yield_to(j.slowed, v, snap.speed_m_s[leads[v]], must_yield)
+                walk.ahead.append(c.link)
                 continue
-            if self.concurrent:
-                free = not self._conflicts(j, link, busy) and not self._conflicts(j, link, ahead)
-            else:
-                free = not busy and not ahead
-            if free and not self.flowing.gap_is_open(j.model, snap, link, on_lanes):
-                free = False
-            if free and not self.chain.path_clear(j.model.id, link):
-                free = False  # it could not stop behind this junction: wait for the next one
-            if not self.box.has_room(j.model, link):
-                continue  # don't block the box: it keeps its turn, others may go meanwhile
-            if not gridlock.may_enter(snap.lane[i], exits.get(v, "")):
-                continue  # not into a gridlock's (or a full cycle's) lane: it keeps its turn
-            if free:
-                cmds += self._go(j, v, link, now, forced=False)
-            else:
-                ahead.append(link)
-                held_ahead.append(link)
-        if now - j.last_progress_s >= s.watchdog_s:
-            waiting = [
-                v
-                for v in pending
-                if v in j.held
-                and self.box.has_room(j.model, links[v])
-                and gridlock.may_enter(snap.lane[leads[v]], exits.get(v, ""))
-            ]
-            if waiting:
-                v = waiting[0]
-                cmds += self._go(j, v, links[v], now, forced=True)
+            rule = objection(self.rules, walk, c)
+            if rule is None:
+                cmds += self._go(j, v, c.link, now, forced=False)
+            elif not rule.stands_aside:
+                walk.ahead.append(c.link)
+                walk.held_ahead.append(c.link)
+        if now - j.last_progress_s >= self.settings.watchdog_s:
+            cmds += self._watchdog(j, walk, [candidates[v] for v in pending], now)
         for v in [v for v in j.slowed if v not in leads]:  # slowed vehicles that went on
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))
         return cmds
 
+    def _watchdog(
+        self, j: JunctionState, walk: ReleasePass, pending: list[Candidate], now: float
+    ) -> list[Command]:
+        """Nothing moved for ``watchdog_s``: the first held agent with room behind goes."""
+        aside = [r for r in self.rules if r.stands_aside]
+        for c in pending:
+            if c.vehicle in j.held and objection(aside, walk, c) is None:
+                return self._go(j, c.vehicle, c.link, now, forced=True)
+        return []
+
     def _go(
-        self, j: _Junction, v: str, link: int | None, now: float, forced: bool
+        self, j: JunctionState, v: str, link: int | None, now: float, forced: bool
     ) -> list[Command]:
         if link is not None:
             move = j.model.links_by_index()[link]
             self.gridlock.note_entry(v, move.from_lane, move.to_lane)
-        j.held.discard(v)
-        j.released[v] = link
-        j.last_progress_s = now
-        self._log_crossing(j, v, now, "forced" if forced else "released")
-        self.chain.commit(j.model.id, v, (link,))
+        self._admit(j, v, link, now, "forced" if forced else "released")
         self.bidder.on_release(v, j.result)
         self.events.releases.append(VehicleReleased(j.auction_id, j.model.id, v, now, forced))
         # forced by the watchdog: with SUMO's own checks, as nobody arranged a free path for it

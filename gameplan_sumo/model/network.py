@@ -7,6 +7,7 @@ so that the controller, the deadlock detector and the profiles never touch sumol
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,6 +16,22 @@ import networkx as nx
 #: An incoming lane shorter than this is too short to stop a vehicle on reliably: holds go
 #: onto the lanes that feed it [m] (about the braking distance from 50 km/h).
 MIN_APPROACH_M = 30.0
+
+
+@dataclass(frozen=True)
+class Lane:
+    """A lane of a normal edge, as SUMO names it: ``<edge>_<index>``."""
+
+    id: str
+    edge: str
+    index: int
+
+    @staticmethod
+    @functools.cache
+    def of(lane_id: str) -> Lane:
+        """The lane with SUMO id ``lane_id`` (parsed once per id)."""
+        edge, index = lane_id.rsplit("_", 1)
+        return Lane(lane_id, edge, int(index))
 
 
 @dataclass(frozen=True)
@@ -78,14 +95,14 @@ class JunctionModel:
         return {}
 
     def _find_link(self, lane: str, next_edge: str) -> Link | None:
-        edge = lane.rsplit("_", 1)[0]
+        edge = _edge_of(lane)
         fallback = None
         for link in self.links:
             if link.to_edge != next_edge:
                 continue
             if link.from_lane == lane:
                 return link
-            if fallback is None and link.from_lane.rsplit("_", 1)[0] == edge:
+            if fallback is None and _edge_of(link.from_lane) == edge:
                 fallback = link
         return fallback
 
@@ -101,6 +118,14 @@ class JunctionModel:
         """Do links ``a`` and ``b`` conflict (cross or merge)? A link never conflicts with itself
         here: two vehicles on one movement follow each other."""
         return (a, b) in self.foes
+
+    def conflicts_with_any(self, link: int | None, others: Iterable[int | None]) -> bool:
+        """Does movement ``link`` conflict with any of ``others``? An unknown movement (None),
+        on either side, is assumed to conflict with everything."""
+        if link is None:
+            return any(True for _ in others)
+        foes = self.foes
+        return any(o is None or (link, o) in foes for o in others)
 
 
 @dataclass(frozen=True)
@@ -155,6 +180,10 @@ class NetworkModel:
     def route(self, source: str, sink: str) -> tuple[str, ...] | None:
         """Shortest route (edge ids) from ``source`` to ``sink``, or None if none."""
         return self.routes_from(source).get(sink)
+
+
+def _edge_of(lane_id: str) -> str:
+    return Lane.of(lane_id).edge
 
 
 def internal_lane_junction(lane_id: str) -> str | None:

@@ -1,0 +1,156 @@
+"""Release rules: may this agent go now, and if not, why (pure).
+
+The controller walks a junction's turn order and asks each rule about each held agent
+whose turn may have come; the first rule that objects decides. A rule's objection either
+makes the agent *wait in line* (agents behind it whose movements conflict with its own wait
+too) or *stand aside* (it keeps its turn, but does not block anyone: it cannot go for a
+reason behind the junction, e.g. no room on its exit lane). A new rule is a new class here
+and one entry in :func:`default_rules`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from ..model.network import JunctionModel
+from ..model.snapshot import Snapshot
+from .box import BoxGuard
+from .chain import ShortApproaches
+from .flowing import FlowingTraffic
+from .gridlock import GridlockPrevention
+from .state import JunctionState
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A held agent whose turn may have come."""
+
+    vehicle: str
+    #: The lane it waits on.
+    lane: str
+    #: SUMO link index of its movement (None: unknown).
+    link: int | None
+    #: The lane its movement leads onto ('' if unknown).
+    exit_lane: str
+
+
+@dataclass
+class ReleasePass:
+    """One junction's walk down its turn order in one step."""
+
+    state: JunctionState
+    snap: Snapshot
+    #: incoming lane -> its vehicles (snapshot indices)
+    on_lanes: dict[str, list[int]]
+    #: Let compatible movements go together (False: one vehicle at a time).
+    concurrent: bool
+    #: Movements of agents ahead in the order that are still waiting (flowing ones too).
+    ahead: list[int | None] = field(default_factory=list)
+    #: ...of those, the held (not flowing) ones: flowing traffic yields to them.
+    held_ahead: list[int | None] = field(default_factory=list)
+
+    @property
+    def model(self) -> JunctionModel:
+        return self.state.model
+
+
+class ReleaseRule(Protocol):
+    """One reason an agent may not go yet."""
+
+    #: Why, as the controller reports it.
+    name: str
+    #: True: an objection makes the agent stand aside (keep its turn, block nobody);
+    #: False: it waits in line.
+    stands_aside: bool
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool: ...
+
+
+@dataclass(frozen=True)
+class RoomBehind:
+    """Don't block the box: no release into an exit lane queued back to the junction."""
+
+    box: BoxGuard
+    name: str = "no room on the exit lane"
+    stands_aside: bool = True
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool:
+        return self.box.has_room(p.model, c.link)
+
+
+@dataclass(frozen=True)
+class NoGridlock:
+    """Not from outside into a gridlock's lane being dissolved, nor into a full short cycle."""
+
+    gridlock: GridlockPrevention
+    name: str = "its exit lane belongs to a gridlock or a full short cycle"
+    stands_aside: bool = True
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool:
+        return self.gridlock.may_enter(c.lane, c.exit_lane)
+
+
+@dataclass(frozen=True)
+class ClearJunction:
+    """Its movement conflicts with nothing on the junction (released vehicles, vehicles
+    committed to it) nor with any agent ahead of it in the order; one at a time: the
+    junction is empty and it is first."""
+
+    name: str = "a conflicting vehicle is on the junction or ahead in the order"
+    stands_aside: bool = False
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool:
+        busy = p.state.busy(c.lane)
+        if not p.concurrent:
+            return not busy and not p.ahead
+        model = p.model
+        return not model.conflicts_with_any(c.link, busy) and not model.conflicts_with_any(
+            c.link, p.ahead
+        )
+
+
+@dataclass(frozen=True)
+class FlowingGap:
+    """Into flowing traffic (a ring, a main road) only through a gap."""
+
+    flowing: FlowingTraffic
+    name: str = "no gap in flowing traffic"
+    stands_aside: bool = False
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool:
+        return self.flowing.gap_is_open(p.model, p.snap, c.link, p.on_lanes)
+
+
+@dataclass(frozen=True)
+class WayThrough:
+    """Onto another junction's approach too short to stop on only when its way through
+    there is clear too (it could not stop in between)."""
+
+    chain: ShortApproaches
+    name: str = "its way through the next junction is not clear"
+    stands_aside: bool = False
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool:
+        return self.chain.path_clear(p.model.id, c.link)
+
+
+def default_rules(
+    box: BoxGuard, gridlock: GridlockPrevention, flowing: FlowingTraffic, chain: ShortApproaches
+) -> tuple[ReleaseRule, ...]:
+    """The controller's rules, those that make an agent stand aside first."""
+    return (
+        RoomBehind(box),
+        NoGridlock(gridlock),
+        ClearJunction(),
+        FlowingGap(flowing),
+        WayThrough(chain),
+    )
+
+
+def objection(rules: tuple[ReleaseRule, ...], p: ReleasePass, c: Candidate) -> ReleaseRule | None:
+    """The first rule that does not let ``c`` go now (None: it may go)."""
+    for rule in rules:
+        if not rule.allows(p, c):
+            return rule
+    return None
