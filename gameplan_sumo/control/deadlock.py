@@ -123,7 +123,7 @@ class DeadlockDetector:
         controller's don't-block-the-box test, on the snapshot the box guard last saw)."""
         model, out, lanes = self.junctions[jid], set(), set()
         for i in standing:
-            link = model.link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
+            link = model.movement(snap.lane[i], *snap.next_edges(i))
             if link is not None and not self._box.has_room(model, link.index):
                 out.add(self._lane_junction.get(link.to_lane, ""))
                 lanes.add((snap.lane[i], link.to_lane))

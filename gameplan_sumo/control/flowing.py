@@ -29,7 +29,7 @@ class FlowingTraffic:
         for lane in model.flowing_lanes:
             length = self._stop_line_m[lane]
             for i in on_lanes.get(lane, ()):
-                other = model.link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
+                other = model.movement(snap.lane[i], *snap.next_edges(i))
                 if link is not None and other is not None and not model.conflict(link, other.index):
                     continue
                 distance = length - snap.lane_pos_m[i]

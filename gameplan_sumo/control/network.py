@@ -50,13 +50,16 @@ class ControlledNetwork:
     def lane(lane_id: str) -> Lane:
         return Lane.of(lane_id)
 
-    def movement(self, jid: str, lane: str, next_edge: str) -> Link | None:
-        """The movement at ``jid`` of a vehicle on ``lane`` heading for ``next_edge``."""
-        return self.models[jid].link_for(lane, next_edge)
+    def movement(
+        self, jid: str, lane: str, next_edge: str, after_next_edge: str = ""
+    ) -> Link | None:
+        """The movement at ``jid`` of a vehicle on ``lane`` whose route goes on to
+        ``next_edge`` and ``after_next_edge`` (see :meth:`JunctionModel.movement`)."""
+        return self.models[jid].movement(lane, next_edge, after_next_edge)
 
     def movement_of(self, jid: str, snap: Snapshot, i: int) -> Link | None:
         """The movement at ``jid`` of vehicle ``i`` of ``snap`` (None: unknown)."""
-        return self.models[jid].link_for(snap.lane[i], snap.next_edge[i] if snap.next_edge else "")
+        return self.models[jid].movement(snap.lane[i], *snap.next_edges(i))
 
     def index_of(self, jid: str, snap: Snapshot, i: int) -> int | None:
         """SUMO link index of :meth:`movement_of` (None: unknown)."""

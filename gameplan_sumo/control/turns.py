@@ -230,7 +230,7 @@ class TurnController:
         """3. Holds for every vehicle newly seen on a stoppable approach, zone entries; returns
         the active agents (vehicle -> snapshot index)."""
         model, now = j.model, snap.time_s
-        zone, ids, pos, nxt = self.network.zone_length_m, snap.ids, snap.lane_pos_m, snap.next_edge
+        zone, ids, pos = self.network.zone_length_m, snap.ids, snap.lane_pos_m
         released, held, zone_entry = j.released, j.held, j.zone_entry_s
         stop_line_m = self.network.stop_line_m
         leads: dict[str, int] = {}
@@ -244,7 +244,7 @@ class TurnController:
                 if stop_line - pos[i] <= zone:
                     zone_entry.setdefault(v, now)
                 if not flowing and v not in held:
-                    cmds.append(self._hold(model, v, lane, nxt[i] if nxt else ""))
+                    cmds.append(self._hold(model, snap, i))
                     held.add(v)
             lead = traffic.leads[lane]
             v = ids[lead]
@@ -253,13 +253,17 @@ class TurnController:
                 j.active_since.setdefault(v, now)
         return leads
 
-    def _hold(self, model: JunctionModel, v: str, lane: str, next_edge: str) -> HoldAtStopLine:
-        """Stop at the end of the lane that leads to the vehicle's next edge (on a feeder of a
-        too-short approach: at the feeder's end)."""
-        link = model.link_for(lane, next_edge)
+    def _hold(self, model: JunctionModel, snap: Snapshot, i: int) -> HoldAtStopLine:
+        """Stop at the end of the lane its movement starts from (on a feeder of a too-short
+        approach: at the feeder's end)."""
+        v, lane = snap.ids[i], snap.lane[i]
+        link = model.movement(lane, *snap.next_edges(i))
         self._hold_of[v] = (model.id, link.index if link else None)
         own = self.network.own_length_m
-        stop_lane = Lane.of(link.from_lane if link and link.from_lane in own else lane)
+        on_feeder = model.fed_by(lane) is not None
+        stop_lane = Lane.of(
+            link.from_lane if link and not on_feeder and link.from_lane in own else lane
+        )
         pos = own[stop_lane.id] - self.settings.stop_before_end_m
         return HoldAtStopLine(v, stop_lane.edge, stop_lane.index, max(0.0, pos))
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from .network import JunctionModel, internal_lane_junction
+from .network import JunctionModel, Lane, internal_lane_junction
 from .snapshot import Snapshot
 
 
@@ -48,9 +48,15 @@ class ActiveAgentIndex:
         self._last: tuple[Snapshot, dict[str, JunctionTraffic]] | None = None
         #: node between a feeder and a short approach -> the junction it leads to
         self._transit: dict[str, str] = {}
+        #: feeder lane -> the edge of the short approach it feeds: only vehicles heading
+        #: there approach the junction
+        self._feeds_edge: dict[str, str] = {}
         for j in junctions:
             for f in j.feeders:
-                self.lanes.setdefault(f.lane, (j.id, f.length_m + f.beyond_m))
+                if f.lane in self.lanes:
+                    continue
+                self.lanes[f.lane] = (j.id, f.length_m + f.beyond_m)
+                self._feeds_edge[f.lane] = Lane.of(f.feeds).edge
                 if f.via_node:
                     self._transit.setdefault(f.via_node, j.id)
 
@@ -74,8 +80,11 @@ class ActiveAgentIndex:
     def _traffic(self, snapshot: Snapshot) -> dict[str, JunctionTraffic]:
         busy: dict[str, JunctionTraffic] = {}
         pos, lanes, junctions = snapshot.lane_pos_m, self.lanes, self._junctions
+        feeds, nxt = self._feeds_edge, snapshot.next_edge
         for i, lane in enumerate(snapshot.lane):
             hit = lanes.get(lane)
+            if hit is not None and nxt and lane in feeds and nxt[i] != feeds[lane]:
+                hit = None  # on a feeder, but not heading for the short approach it feeds
             if hit is not None:
                 t = busy.get(hit[0])
                 if t is None:

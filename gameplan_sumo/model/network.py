@@ -94,6 +94,26 @@ class JunctionModel:
     def _link_cache(self) -> dict[tuple[str, str], Link | None]:
         return {}
 
+    def movement(self, lane: str, next_edge: str, after_next_edge: str = "") -> Link | None:
+        """The movement of a vehicle on ``lane`` whose route goes on to ``next_edge`` and then
+        ``after_next_edge``: on an incoming lane, :meth:`link_for`; on a feeder, the movement
+        from the short approach it feeds (None when unknown, or when the vehicle does not
+        take that approach)."""
+        feeds = self.fed_by(lane)
+        if feeds is None:
+            return self.link_for(lane, next_edge)
+        if next_edge != Lane.of(feeds).edge:
+            return None
+        return self.link_for(feeds, after_next_edge)
+
+    def fed_by(self, lane: str) -> str | None:
+        """The short approach that feeder ``lane`` leads onto (None: not a feeder here)."""
+        return self._feeds.get(lane)
+
+    @functools.cached_property
+    def _feeds(self) -> dict[str, str]:
+        return {f.lane: f.feeds for f in self.feeders}
+
     def _find_link(self, lane: str, next_edge: str) -> Link | None:
         edge = _edge_of(lane)
         fallback = None

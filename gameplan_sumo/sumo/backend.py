@@ -144,10 +144,11 @@ def _without_moot_holds(commands: Sequence[Command]) -> Sequence[Command]:
 
 
 def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Snapshot:
-    """rows: (x, y, speed, angle, lane, lane_pos, next_edge) per vehicle, aligned with ``ids``."""
+    """rows: (x, y, speed, angle, lane, lane_pos, next_edge, after_next_edge, length) per
+    vehicle, aligned with ``ids``."""
     if not ids:
         return Snapshot.empty(time_s)
-    x, y, speed, angle, lane, pos, nxt = zip(*rows, strict=True)
+    x, y, speed, angle, lane, pos, nxt, after, length = zip(*rows, strict=True)
     return Snapshot(
         time_s,
         tuple(ids),
@@ -158,38 +159,54 @@ def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Sna
         tuple(lane),
         np.asarray(pos),
         tuple(nxt),
+        tuple(after),
+        np.asarray(length, dtype=float),
     )
 
 
 class _Routes:
-    """Each vehicle's route, read once when it is first seen (routes do not change here)."""
+    """Each vehicle's route and length, read once when it is first seen (neither changes
+    here)."""
 
     def __init__(self, api: Any) -> None:
         self._api = api
         self._routes: dict[str, tuple[str, ...]] = {}
-        #: vehicle -> (lane, next edge) when last read: on the same lane, the same next edge.
-        self._on_lane: dict[str, tuple[str, str]] = {}
+        self._lengths: dict[str, float] = {}
+        #: vehicle -> (lane, next edge, the edge after) when last read: on the same lane,
+        #: the same edges ahead.
+        self._on_lane: dict[str, tuple[str, str, str]] = {}
 
-    def next_edges(self, ids: Sequence[str], lanes: Sequence[str]) -> list[str]:
-        """The next edge of each vehicle on its lane (its route index read only when it has
-        changed lanes since the last call)."""
+    def edges_ahead(self, ids: Sequence[str], lanes: Sequence[str]) -> list[tuple[str, str]]:
+        """The next edge of each vehicle on its lane and the one after (its route index read
+        only when it has changed lanes since the last call)."""
         out, known, route_index = [], self._on_lane, self._api.vehicle.getRouteIndex
         for vid, lane in zip(ids, lanes, strict=True):
             hit = known.get(vid)
             if hit is None or hit[0] != lane:
-                hit = known[vid] = (lane, self.next_edge(vid, route_index(vid)))
-            out.append(hit[1])
+                hit = known[vid] = (lane, *self.ahead(vid, route_index(vid)))
+            out.append(hit[1:])
         return out
 
-    def next_edge(self, vid: str, route_index: int) -> str:
+    def ahead(self, vid: str, route_index: int) -> tuple[str, str]:
+        """The edges after route position ``route_index`` of ``vid`` ('' past the end)."""
         route = self._routes.get(vid)
         if route is None:
             route = self._routes[vid] = tuple(self._api.vehicle.getRoute(vid))
-        return route[route_index + 1] if 0 <= route_index < len(route) - 1 else ""
+        k = route_index + 1
+        if not 0 < k < len(route):
+            return "", ""
+        return route[k], route[k + 1] if k + 1 < len(route) else ""
+
+    def length(self, vid: str) -> float:
+        found = self._lengths.get(vid)
+        if found is None:
+            found = self._lengths[vid] = float(self._api.vehicle.getLength(vid))
+        return found
 
     def forget(self, ids: Any) -> None:
         for vid in ids:
             self._routes.pop(vid, None)
+            self._lengths.pop(vid, None)
             self._on_lane.pop(vid, None)
 
 
@@ -225,6 +242,7 @@ class LibsumoBackend(_SumoApi):
         position, lane_pos = v.getPosition, v.getLanePosition
         xy = np.array([position(i) for i in ids], dtype=float).reshape(-1, 2)
         lanes = tuple(map(v.getLaneID, ids))
+        ahead = self._routes.edges_ahead(ids, lanes) if with_routes else [("", "")] * len(ids)
         return Snapshot(
             self.time_s(),
             ids,
@@ -234,7 +252,9 @@ class LibsumoBackend(_SumoApi):
             np.array(list(map(v.getAngle, ids)), dtype=float),
             lanes,
             np.array([lane_pos(i) for i in ids], dtype=float),
-            tuple(self._routes.next_edges(ids, lanes)) if with_routes else ("",) * len(ids),
+            tuple(a[0] for a in ahead),
+            tuple(a[1] for a in ahead),
+            np.array(list(map(self._routes.length, ids)), dtype=float),
         )
 
     def close(self) -> None:
@@ -296,7 +316,7 @@ class TraciBackend(_SumoApi):
         results = self._api.vehicle.getAllSubscriptionResults()
         ids = sorted(results, key=self._order_key())
         p, s, a, ln, lp, ri = self._vars
-        nxt = self._routes.next_edge
+        ahead, length = self._routes.ahead, self._routes.length
         rows = [
             (
                 *results[i][p],
@@ -304,7 +324,8 @@ class TraciBackend(_SumoApi):
                 results[i][a],
                 results[i][ln],
                 results[i][lp],
-                nxt(i, results[i][ri]) if with_routes else "",
+                *(ahead(i, results[i][ri]) if with_routes else ("", "")),
+                length(i),
             )
             for i in ids
         ]
