@@ -129,6 +129,8 @@ def run(
         fail(str(exc))
     out = out_dir or default_run_folder(scn, prep.net_path)
     check_writable(out, force)
+    for note in prep.notes:
+        click.echo(f"note: {note}", err=True)
 
     def ready(config: Path) -> None:
         if attach_port is not None:
@@ -203,6 +205,8 @@ def validate(scenario: str, overrides: tuple[str, ...], allow_option_override: b
         prep = prepare_run(scn, allow_option_override=allow_option_override)
     except (ScenarioError, SumoStartError) as exc:
         fail(str(exc))
+    for note in prep.notes:
+        click.echo(f"note: {note}", err=True)
     click.echo(
         f"ok: {scn.name}: network {prep.net_path.name}, junctions {', '.join(prep.network.junctions)}, "
         f"{len(prep.vehicles)} vehicles planned, strategy {scn.strategy}"

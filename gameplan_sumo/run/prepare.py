@@ -25,6 +25,7 @@ from ..sumo.signals import without_signals
 from .files import (
     ADDITIONAL,
     ATTACH_CONFIG,
+    CONSOLE_LOG,
     REPLAY_CONFIG,
     REPLAY_PREFIX,
     ROUTES,
@@ -60,6 +61,19 @@ class PreparedRun:
     allow_option_override: bool = False
     #: Extra route / additional files a scenario's ``sumo.options`` names (copied in).
     extra_files: tuple[Path, ...] = ()
+
+    @property
+    def notes(self) -> list[str]:
+        """What a user should know about the run that is not an error."""
+        if self.network.junctions:
+            return []
+        left = len(self.network.skipped_junctions)
+        why = next(iter(self.network.skipped_junctions.values()), "none has two approaches")
+        return [
+            f"network: {self.net_path.name} has no junction the controller can take over "
+            f"({left} left to SUMO, e.g. {why}): strategy {self.scenario.strategy} controls "
+            "nothing, SUMO's own rules and signals run"
+        ]
 
     @property
     def end_s(self) -> float:
@@ -185,8 +199,8 @@ OWN_INPUTS = (ROUTES, ADDITIONAL)
 
 
 def write_inputs(prep: PreparedRun, folder: Path, attach: bool = False) -> list[str]:
-    """Copy the network (and extra files) in, write the routes, the edgeData additionals and
-    ``replay-native-rules.sumocfg`` (plus ``attach.sumocfg`` with ``attach``, and
+    """Copy the network (and extra files) in, write the routes, the edgeData additionals,
+    the run's notes (into the console log) and ``replay-native-rules.sumocfg`` (plus ``attach.sumocfg`` with ``attach``, and
     ``watch-fcd.sumocfg`` with fcd); return the run's SUMO arguments (absolute paths)."""
     folder = Path(folder)
     for source in (prep.net_path, *prep.extra_files):
@@ -194,6 +208,8 @@ def write_inputs(prep: PreparedRun, folder: Path, attach: bool = False) -> list[
     speed_dev = prep.scenario.drivers.speed_dev
     write_atomic(folder / ROUTES, lambda p: write_routes(prep.vehicles, p, speed_dev))
     write_text(folder / ADDITIONAL, replay_additional_text())
+    if prep.notes:  # the run's console log starts with them (SUMO's own lines follow)
+        write_text(folder / CONSOLE_LOG, "".join(f"gameplan-sumo note: {n}\n" for n in prep.notes))
     write_text(folder / (REPLAY_PREFIX + ADDITIONAL), replay_additional_text(REPLAY_PREFIX))
     options = prep.sumo_options()
     save_config(replay_options(options), folder, REPLAY_CONFIG)

@@ -117,8 +117,8 @@ def _with_feeders(chosen: dict[str, JunctionModel], nodes: dict) -> dict[str, Ju
 def _select(net, path: Path, junction_ids: list[str] | str) -> tuple[dict, dict[str, str]]:
     """The junctions to control and, for ``auto``, the ones left to SUMO with the reason.
 
-    ``auto``: every unsignalized node of a controllable type whose movements conflict.
-    An explicit list must name nodes the controller can model."""
+    ``auto``: every unsignalized node of a controllable type whose movements conflict
+    (possibly none). An explicit list must name nodes the controller can model."""
     nodes = {n.getID(): n for n in net.getNodes()}
     ring_edges = {str(e) for r in net.getRoundabouts() for e in r.getEdges()}
     if junction_ids != "auto":
@@ -147,13 +147,9 @@ def _select(net, path: Path, junction_ids: list[str] | str) -> tuple[dict, dict[
             chosen[jid] = model
         else:
             skipped[jid] = why
-    chosen = _with_feeders(chosen, nodes)
-    if not chosen:
-        raise ScenarioError(
-            f"network: {path} has no junction the controller can take over "
-            f"({len(skipped)} left to SUMO, e.g. {next(iter(skipped.values()), 'none')})"
-        )
-    return chosen, skipped
+    # none at all (e.g. every junction keeps its signals) is a run of SUMO's own rules:
+    # the caller says so (PreparedRun.notes), it is not an error
+    return _with_feeders(chosen, nodes), skipped
 
 
 def load_network_model(path: Path, junction_ids: list[str] | str = "auto") -> NetworkModel:
