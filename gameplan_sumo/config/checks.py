@@ -126,7 +126,17 @@ def check_values(s: Scenario) -> None:
     need(c.gridlock_clear_s >= 0, "control.gridlock_clear_s", "must be >= 0 (0: no gridlock guard)")
     need(c.gridlock_room_m >= 0, "control.gridlock_room_m", "must be >= 0")
     need(c.cycle_reserve_veh >= 0, "control.cycle_reserve_veh", "must be >= 0 (0: no reserve)")
-    need(s.signals != [], "signals", "give at least one junction id, or keep / remove")
+    need(
+        s.signals != [],
+        "signals",
+        "give at least one junction id, or keep / remove / actuated / allway_stop",
+    )
+    need(
+        s.signals != "allway_stop" or s.signal_removal_type in ("priority", "allway_stop"),
+        "signal_removal_type",
+        "signals: allway_stop makes every signal an all-way stop; use signals: remove "
+        f"for {s.signal_removal_type} junctions",
+    )
     need(
         s.demand.mode != "routes" or bool(s.demand.route_files),
         "demand.route_files",

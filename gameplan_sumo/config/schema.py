@@ -61,10 +61,13 @@ class Scenario:
     step_length_s: float = 0.5
     #: Speed limit on every normal edge: m/s, or a string with a unit (``45mph``); null keeps the network's.
     speed_limit: float | str | None = None
-    #: Signalized junctions: ``keep`` their programs (left to SUMO), ``remove`` every signal,
-    #: or a list of junction ids to remove: those become ``signal_removal_type`` junctions
-    #: (in a converted copy of the network) and, with ``junctions: auto``, are controlled.
-    signals: Literal["keep", "remove"] | list[str] = "keep"
+    #: Signalized junctions: ``keep`` their programs (left to SUMO), ``actuated`` (every
+    #: signal gets SUMO's actuated program, still left to SUMO), ``remove`` every signal,
+    #: ``allway_stop`` (every signal becomes a stop sign), or a list of junction ids to
+    #: remove. Removed ones become ``signal_removal_type`` junctions (``allway_stop``: all-way
+    #: stops) in a converted copy of the network and, with ``junctions: auto``, are
+    #: controlled by a controlled strategy; under ``sumo`` SUMO's own rules apply there.
+    signals: Literal["keep", "remove", "actuated", "allway_stop"] | list[str] = "keep"
     signal_removal_type: Literal["priority", "right_before_left", "allway_stop"] = "priority"
     demand: DemandConfig = field(default_factory=DemandConfig)
     drivers: DriversConfig = field(default_factory=DriversConfig)

@@ -21,7 +21,7 @@ from ..sumo.netread import load_network_model
 from ..sumo.networks import cache_dir, resolve_network
 from ..sumo.routefiles import read_route_files, resolve_route_files
 from ..sumo.routes import write_routes
-from ..sumo.signals import without_signals
+from ..sumo.signals import apply_signals
 from .files import (
     ADDITIONAL,
     ATTACH_CONFIG,
@@ -65,7 +65,7 @@ class PreparedRun:
     @property
     def notes(self) -> list[str]:
         """What a user should know about the run that is not an error."""
-        if self.network.junctions:
+        if self.network.junctions or self.scenario.strategy == "sumo":
             return []
         left = len(self.network.skipped_junctions)
         why = next(iter(self.network.skipped_junctions.values()), "none has two approaches")
@@ -136,7 +136,7 @@ def prepare_run(
     """
     s = scenario
     net_path = resolve_network(s.network, s.base_dir)
-    net_path = without_signals(net_path, s.signals, s.signal_removal_type)
+    net_path = apply_signals(net_path, s.signals, s.signal_removal_type)
     network = load_network_model(net_path, s.junctions)
     given = []
     if s.demand.mode == "routes":
