@@ -46,6 +46,7 @@ KEYS = (
     "mean_time_loss_s",
     "p95_time_loss_s",
     "mean_waiting_time_s",
+    "total_delay_veh_h",
     "crossings_per_junction",
     "sim_end_s",
 )

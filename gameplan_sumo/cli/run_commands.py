@@ -44,6 +44,7 @@ SHOWN = (
     "deadlocks_in_cycles",
     "teleports",
     "mean_time_loss_s",
+    "total_delay_veh_h",
     "throughput_veh_h",
     "auctions",
     "defections",

@@ -387,7 +387,7 @@ def _summarise(
         },
         crossings_per_junction=dict(sorted(crossings.items())),
         wall_s=round(wall_s, 3),
-        trips=TripFigures.from_trips(trips),
+        trips=TripFigures.from_trips(trips, vehicles, sim_end_s),
         episodes=EpisodeFigures.from_run(vehicles, pairs, detector.events)
         if s.demand.mode == "episode"
         else None,

@@ -33,9 +33,27 @@ def _p95(values: pd.Series) -> float | None:
     return round(float(np.percentile(values, 95)), 4) if len(values) else None
 
 
+def total_delay_veh_h(vehicles: pd.DataFrame, sim_end_s: float) -> float:
+    """Delay of every planned vehicle, summed [veh h]: a vehicle that got in counts its
+    time loss (time held at stops included; for one still en route at the end, its loss so
+    far, from SUMO's unfinished tripinfo) plus its departure delay (insertion later than
+    planned); one that never got in counts the time from its planned departure to the end
+    of the run. Vehicles of extra route files (``sumo.options``) count only once inserted."""
+    departed = vehicles["depart_s"].notna()
+    got_in = vehicles[departed]
+    inserted_s = (
+        got_in["time_loss_s"].fillna(0.0).sum() + got_in["depart_delay_s"].fillna(0.0).sum()
+    )
+    planned = vehicles.loc[~departed, "planned_depart_s"].dropna()
+    never_in_s = (sim_end_s - planned).clip(lower=0.0).sum()
+    return round(float(inserted_s + never_in_s) / 3600.0, 4)
+
+
 @dataclass(frozen=True)
 class TripFigures:
-    """Delay over finished trips [s] (time held at a controller's stop included)."""
+    """Delay over finished trips [s] (time held at a controller's stop included), and the
+    total delay over every planned vehicle (:func:`total_delay_veh_h`), which a run whose
+    vehicles stay stuck or never get in cannot make look small."""
 
     mean_time_loss_s: float | None
     p95_time_loss_s: float | None
@@ -43,9 +61,14 @@ class TripFigures:
     p95_waiting_time_s: float | None
     mean_time_to_goal_s: float | None
     mean_depart_delay_s: float | None
+    total_delay_veh_h: float | None = None
 
     @classmethod
-    def from_trips(cls, trips: pd.DataFrame) -> TripFigures:
+    def from_trips(
+        cls, trips: pd.DataFrame, vehicles: pd.DataFrame | None = None, sim_end_s: float = 0.0
+    ) -> TripFigures:
+        """Figures of ``trips`` (tripinfo); with ``vehicles`` (every planned vehicle merged
+        with its trip) and the run's end [s], the total delay too."""
         done = trips[trips["arrived"]]
         return cls(
             mean_time_loss_s=_mean(done["time_loss_s"]),
@@ -54,6 +77,7 @@ class TripFigures:
             p95_waiting_time_s=_p95(done["waiting_time_s"]),
             mean_time_to_goal_s=_mean(done["duration_s"]),
             mean_depart_delay_s=_mean(trips["depart_delay_s"]),
+            total_delay_veh_h=None if vehicles is None else total_delay_veh_h(vehicles, sim_end_s),
         )
 
 

@@ -39,6 +39,8 @@ COMPARE_METRICS = (
     "pet_conflicts_per_1000_veh",
     "deadlocks",
     "mean_time_loss_s",
+    "total_delay_veh_h",
+    "vehicles_arrived",
     "throughput_veh_h",
     "defections",
     "time_welfare",

@@ -141,6 +141,7 @@ METRICS: tuple[Metric, ...] = (
     Metric("welfare_efficiency", "welfare efficiency", "ratio to the best order", "mean"),
     Metric("mean_welfare", "welfare per auction (sizes differ)", "sum v alpha", "mean"),
     Metric("mean_time_loss_s", "mean time loss", "s", "mean"),
+    Metric("total_delay_veh_h", "total delay (every planned vehicle)", "veh h", "mean"),
     Metric("p95_time_loss_s", "p95 time loss", "s", "mean"),
     Metric("throughput_veh_h", "throughput", "veh/h", "mean"),
     Metric("vehicles_arrived", "vehicles arrived", "per run", "mean"),
