@@ -55,7 +55,14 @@ def _interrupted(exc: SweepInterrupted, out_dir: Path) -> None:
     show_default=True,
     help="Comma-separated; the first is the baseline (sumo: SUMO's own right of way).",
 )
-@click.option("--baseline", help="Compare against this strategy [default: the first].")
+@click.option(
+    "--signals",
+    help="Comma-separated signals: values (keep, actuated, allway_stop, remove); each "
+    "strategy runs with each, every pair an arm of the table.",
+)
+@click.option(
+    "--baseline", help="Compare against this strategy (or arm, 'sumo, signals keep') [the first]."
+)
 @click.option(
     "--seeds",
     type=click.IntRange(min=1),
@@ -76,6 +83,7 @@ def _interrupted(exc: SweepInterrupted, out_dir: Path) -> None:
 def compare(
     scenario: str,
     strategies: str,
+    signals: str | None,
     baseline: str | None,
     seeds: int,
     overrides: tuple[str, ...],
@@ -84,13 +92,15 @@ def compare(
     resume: bool,
     force: bool,
 ) -> None:
-    """Run SCENARIO under each strategy on the same seeds; print one table (collisions,
-    conflicts, deadlocks, delay, throughput, defections, welfare) with 95 % intervals and
-    paired tests against the baseline; write compare.md, compare.csv and compare.png."""
+    """Run SCENARIO under each strategy (and --signals value) on the same seeds; print one
+    table (collisions, conflicts, deadlocks, delay, arrivals, throughput, defections,
+    welfare) with 95 % intervals and paired tests against the baseline; write compare.md,
+    compare.csv and compare.png."""
     names = [s.strip() for s in strategies.split(",") if s.strip()]
+    signal_values = [s.strip() for s in (signals or "").split(",") if s.strip()]
     scn = load(scenario, overrides)
     try:
-        sweep = compare_sweep(scenario, names, seeds, overrides)
+        sweep = compare_sweep(scenario, names, seeds, overrides, signal_values)
     except (ScenarioError, SumoStartError) as exc:
         fail(str(exc))
     out_dir = out_dir or default_compare_folder(sweep, scn.name)

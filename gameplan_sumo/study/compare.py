@@ -59,13 +59,39 @@ class Comparison:
     warnings: list[str] = field(default_factory=list)
 
 
+def arm_label(params: dict[str, Any]) -> str:
+    """A compared arm's name: its strategy, and its ``signals`` when compare varies them."""
+    if "signals" not in params:
+        return str(params["strategy"])
+    return f"{params['strategy']}, signals {params['signals']}"
+
+
+def as_arms(runs: pd.DataFrame) -> pd.DataFrame:
+    """``runs`` with one ``param.strategy`` per compared arm (strategy and signals), so that
+    the tables compare arms as they compare strategies."""
+    if "param.signals" not in runs:
+        return runs
+    labels = [
+        arm_label({"strategy": st, "signals": sg})
+        for st, sg in zip(runs["param.strategy"], runs["param.signals"], strict=True)
+    ]
+    return runs.drop(columns=["param.signals"]).assign(**{"param.strategy": labels})
+
+
 def compare_sweep(
-    scenario: str | Path, strategies: Sequence[str], seeds: int, overrides: Sequence[str] = ()
+    scenario: str | Path,
+    strategies: Sequence[str],
+    seeds: int,
+    overrides: Sequence[str] = (),
+    signals: Sequence[str] = (),
 ) -> Sweep:
-    """The sweep behind a comparison: strategies x seeds 1..``seeds``, with ``overrides``
-    (``key=value``) for every run; each run loaded and checked up front."""
+    """The sweep behind a comparison: strategies x ``signals`` (if given: each pair is an
+    arm) x seeds 1..``seeds``, with ``overrides`` (``key=value``) for every run; each run
+    loaded and checked up front."""
     if len(set(strategies)) != len(strategies):
         raise ScenarioError(f"--strategies: a strategy is given twice ({', '.join(strategies)})")
+    if len(set(signals)) != len(signals):
+        raise ScenarioError(f"--signals: a value is given twice ({', '.join(signals)})")
     if seeds < 1:
         raise ScenarioError(f"--seeds: need at least 1, got {seeds}")
     base = str(resolve_scenario(scenario).resolve())
@@ -77,13 +103,21 @@ def compare_sweep(
         fixed[key.strip()] = load_yaml_value(text)
     if "strategy" in fixed or "seed" in fixed:
         raise ScenarioError("--set: strategy and seed are what compare varies (use --strategies)")
+    if signals and "signals" in fixed:
+        raise ScenarioError("--set signals: --signals varies them (give one or the other)")
+    arms = [
+        {"strategy": st, **({"signals": sg} if signals else {})}
+        for st in strategies
+        for sg in signals or [None]
+    ]
     runs = []
-    for strategy in strategies:
+    for arm in arms:
         for seed in range(1, seeds + 1):
-            spec = RunSpec("", base, {**fixed, "strategy": strategy}, seed)
+            spec = RunSpec("", base, {**fixed, **arm}, seed)
             scn = load_scenario(base, spec.overrides())
             runs.append(RunSpec(content_key(scn), base, spec.params, seed))
-    sweep = Sweep(f"compare-{Path(base).stem}", base, runs, ["strategy"])
+    axes = ["strategy", "signals"] if signals else ["strategy"]
+    sweep = Sweep(f"compare-{Path(base).stem}", base, runs, axes)
     check_runs(sweep)
     return sweep
 
@@ -104,9 +138,12 @@ def run_compare(
     progress: Callable[[int, int, int], None] | None = None,
 ) -> Comparison:
     """Run (or, with ``resume``, finish) a comparison's sweep into ``out_dir`` and write its
-    table and figure there."""
-    strategies = list(dict.fromkeys(r.params["strategy"] for r in sweep.runs))
-    baseline = baseline or strategies[0]
+    table and figure there. ``baseline``: an arm, or a strategy (its arm with the first
+    signals value) [default: the first arm]."""
+    strategies = list(dict.fromkeys(arm_label(r.params) for r in sweep.runs))
+    # a strategy's first arm (reversed: the first one written wins)
+    first = {r.params["strategy"]: arm_label(r.params) for r in reversed(sweep.runs)}
+    baseline = first.get(baseline, baseline) if baseline else strategies[0]
     if baseline not in strategies:
         raise ScenarioError(f"--baseline: {baseline!r} is not among {', '.join(strategies)}")
     runs = run_sweep(sweep, out_dir, executor_factory, resume=resume, progress=progress)
@@ -137,16 +174,18 @@ def comparison_table(runs: pd.DataFrame, baseline: str, strategies: Sequence[str
 def write_comparison(
     runs: pd.DataFrame, out_dir: Path, baseline: str, strategies: Sequence[str]
 ) -> Comparison:
-    table = comparison_table(runs, baseline, strategies)
+    """The table, Markdown and figure of ``runs``, whose arms are ``strategies``."""
+    result = Comparison(pd.DataFrame(), "", runs)
+    runs = as_arms(runs)
+    table = result.table = comparison_table(runs, baseline, strategies)
     done = runs[runs["status"] == "done"] if "status" in runs else runs
-    result = Comparison(table, "", runs)
     failed = len(runs) - len(done)
     if failed:
         result.warnings.append(f"{failed} run(s) failed (see runs.parquet); left out")
     seeds = done.groupby("param.strategy")["seed"].nunique() if len(done) else pd.Series([0])
     if seeds.min() < MIN_SEEDS:
         result.warnings.append(
-            f"fewer than {MIN_SEEDS} seeds per strategy ({int(seeds.min())}): intervals say little"
+            f"fewer than {MIN_SEEDS} seeds per arm ({int(seeds.min())}): intervals say little"
         )
     if table.empty:
         return result

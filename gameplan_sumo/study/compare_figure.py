@@ -45,7 +45,12 @@ def plot_compare(table: pd.DataFrame, strategies: Sequence[str], path: Path) -> 
         x = np.arange(len(strategies))
         ax.bar(x, np.nan_to_num(means), color=[colours[k % len(colours)] for k in x], alpha=0.8)
         ax.errorbar(x, means, yerr=[low, high], fmt="none", ecolor="black", capsize=4)
-        ax.set_xticks(x, list(strategies), fontsize=8)
+        long_labels = max(map(len, strategies)) > 10  # arms: "gameplan, signals keep"
+        ax.set_xticks(
+            x, list(strategies), fontsize=7 if long_labels else 8, rotation=35 if long_labels else 0
+        )
+        if long_labels:
+            plt.setp(ax.get_xticklabels(), ha="right")
         ax.set_title(m.label, fontsize=9)
         ax.set_ylabel(m.unit, fontsize=8)
         ax.grid(axis="y", alpha=0.3)
