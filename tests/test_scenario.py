@@ -87,6 +87,13 @@ def test_per_approach_flows_as_mapping():
         ("network: intersection\nschema_version: 7\n", [], "schema_version", "schema 1"),
         ("schema_version: 1\n", [], "network", "required"),
         (MINIMAL + "junctions: []\n", [], "junctions", "at least one"),
+        (MINIMAL + "signals: stop_signs\n", [], "signals", "allway_stop"),
+        (
+            MINIMAL + "signals: allway_stop\nsignal_removal_type: right_before_left\n",
+            [],
+            "signal_removal_type",
+            "use signals: remove",
+        ),
         (MINIMAL + "sumo:\n  options: {--end: 5}\n", [], "sumo.options.--end", "without dashes"),
         (MINIMAL + "demand: 5\n", [], "demand", "expected a section"),
         (MINIMAL, ["behavior.profile=astrology"], "behavior.profile", "unknown profile"),
