@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 
 @dataclass(frozen=True)
 class ControlConfig:
     """Junction controller (auction strategies), see ``gameplan_sumo/control/turns.py``."""
 
+    #: At priority junctions: ``flow``: the major road flows (never held; slowed only for a
+    #: vehicle released onto the junction) and the minor roads go by the turn order through
+    #: gaps in it; ``auction``: every approach is held and ordered by the auction.
+    priority: Literal["flow", "auction"] = "flow"
     #: Lead vehicles this close to the stop line are active agents [m]: the one control
     #: zone of the controller, the deadlock detector and profile evaluation.
     zone_length_m: float = 50.0

@@ -27,6 +27,8 @@ on the junction.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..model.agents import ActiveAgentIndex, JunctionTraffic
@@ -54,6 +56,24 @@ from .settings import ControlConfig
 from .state import JunctionState
 
 
+def with_priority(junctions: dict[str, JunctionModel], priority: str) -> dict[str, JunctionModel]:
+    """The junctions as controlled under ``control.priority``: with ``flow`` the major lanes
+    of priority junctions flow; with ``auction`` they are held like every other approach."""
+    if priority not in ("flow", "auction"):
+        raise ValueError(f"control.priority: must be flow or auction, got {priority!r}")
+    if priority == "auction":
+        return {
+            jid: dataclasses.replace(j, major_lanes=frozenset()) if j.major_lanes else j
+            for jid, j in junctions.items()
+        }
+    return {
+        jid: dataclasses.replace(j, flowing_lanes=j.flowing_lanes | j.major_lanes)
+        if j.major_lanes
+        else j
+        for jid, j in junctions.items()
+    }
+
+
 class TurnController:
     """Runs the auctions of every controlled junction and enforces the turn orders."""
 
@@ -73,6 +93,7 @@ class TurnController:
         self.concurrent = concurrent
         self.rng = rng
         index = index or ActiveAgentIndex(junctions.values(), settings.zone_length_m)
+        junctions = with_priority(junctions, settings.priority)
         #: The controlled junctions, their lanes and movements, looked up in one place.
         self.network = ControlledNetwork(junctions, index)
         self.junctions = {jid: JunctionState(j) for jid, j in junctions.items()}
@@ -332,10 +353,12 @@ class TurnController:
                 gridlock.note_queued(c.lane, c.exit_lane)  # a gridlock forming?
             if c.lane in model.flowing_lanes:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
-                # slows down to open the gap; it is never held
-                must_yield = model.conflicts_with_any(
-                    c.link, j.busy(c.lane)
-                ) or model.conflicts_with_any(c.link, walk.held_ahead)
+                # slows down to open the gap; it is never held; a major road yields only to
+                # vehicles let onto the junction
+                must_yield = model.conflicts_with_any(c.link, j.busy(c.lane)) or (
+                    c.lane not in model.major_lanes
+                    and model.conflicts_with_any(c.link, walk.held_ahead)
+                )
                 cmds += self.flowing.yield_to(j.slowed, v, snap.speed_m_s[leads[v]], must_yield)
                 walk.ahead.append(c.link)
                 continue

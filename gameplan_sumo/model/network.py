@@ -63,6 +63,28 @@ class Feeder:
 
 
 @dataclass(frozen=True)
+class Upstream:
+    """A lane before an incoming lane, watched for traffic on its way (within
+    ``UPSTREAM_LOOK_M``): a vehicle on it reaches the junction's stop line after ``beyond_m``
+    more than its own distance to the lane's end."""
+
+    lane: str
+    #: The incoming lane of the junction this lane leads to.
+    toward: str
+    #: The edge a vehicle on this lane takes next on its way there.
+    next_edge: str
+    #: Its own length [m] (0 for an internal lane of another junction: counted at its end).
+    length_m: float
+    #: Distance from its end to the junction's stop line [m].
+    beyond_m: float
+
+
+#: How far upstream of a flowing lane's stop line traffic is watched for gaps [m]
+#: (3 s at 130 km/h).
+UPSTREAM_LOOK_M = 110.0
+
+
+@dataclass(frozen=True)
 class JunctionModel:
     """One junction: incoming lanes (lengths [m]), outgoing edges, movements and their conflicts."""
 
@@ -80,6 +102,11 @@ class JunctionModel:
     #: Lanes that lead onto an incoming lane too short to stop on: vehicles there are
     #: approaching this junction and are held at the feeder's end (see :class:`Feeder`).
     feeders: tuple[Feeder, ...] = ()
+    #: Incoming lanes of the major road at a priority junction (their edges have a link of
+    #: state ``M``): with ``control.priority: flow`` they flow like a ring and are not held.
+    major_lanes: frozenset[str] = frozenset()
+    #: Lanes before the flowing and major lanes, watched for traffic on its way.
+    upstream: tuple[Upstream, ...] = ()
 
     def link_for(self, lane: str, next_edge: str) -> Link | None:
         """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its

@@ -9,7 +9,15 @@ from pathlib import Path
 import sumolib
 
 from ..model.errors import ScenarioError
-from ..model.network import MIN_APPROACH_M, Feeder, JunctionModel, Link, NetworkModel
+from ..model.network import (
+    MIN_APPROACH_M,
+    UPSTREAM_LOOK_M,
+    Feeder,
+    JunctionModel,
+    Link,
+    NetworkModel,
+    Upstream,
+)
 
 
 def _is_flowing(edge, node, ring_edges: set[str]) -> bool:
@@ -71,6 +79,9 @@ def _junction_model(node, ring_edges: set[str]) -> JunctionModel:
         for b in links
         if a.index != b.index and (node.areFoes(a.index, b.index) or node.areFoes(b.index, a.index))
     )
+    major = {c.getFrom().getID() for c in node.getConnections() if c.getState() == "M"}
+    minor = {e.getID() for e in node.getIncoming()} - major
+    major -= ring_edges  # a ring already flows, yielding to the turn order
     return JunctionModel(
         id=node.getID(),
         node_type=node.getType(),
@@ -82,34 +93,81 @@ def _junction_model(node, ring_edges: set[str]) -> JunctionModel:
         flowing_lanes=frozenset(
             lane.getID() for lane in lanes if _is_flowing(lane.getEdge(), node, ring_edges)
         ),
+        major_lanes=frozenset(
+            lane.getID()
+            for lane in lanes
+            if node.getType() in PRIORITY_TYPES and minor and lane.getEdge().getID() in major
+        ),
     )
+
+
+#: Node types with a major road (links of state ``M``) and minor roads that yield to it.
+PRIORITY_TYPES = frozenset({"priority", "priority_stop"})
+
+
+def _upstream(node, lanes: set[str]) -> tuple[Upstream, ...]:
+    """Every lane (and internal lane of a junction) within ``UPSTREAM_LOOK_M`` before the
+    incoming ``lanes`` of ``node``, each by its shortest way there."""
+    out: dict[str, Upstream] = {}
+    incoming = {ln.getID() for e in node.getIncoming() for ln in e.getLanes()}
+    frontier = [(ln, ln.getID(), 0.0) for e in node.getIncoming() for ln in e.getLanes()]
+    frontier = [f for f in frontier if f[1] in lanes]
+    while frontier:
+        lane, toward, end_to_stop = frontier.pop()
+        beyond = end_to_stop + float(lane.getLength())  # from the end of a lane before it
+        if beyond > UPSTREAM_LOOK_M:
+            continue
+        next_edge = lane.getEdge().getID()
+        for before in lane.getIncoming():
+            bid = before.getID()
+            if bid in incoming or not before.allows(VEHICLE_CLASS):
+                continue
+            if bid in out and out[bid].beyond_m <= beyond:
+                continue
+            out[bid] = Upstream(bid, toward, next_edge, float(before.getLength()), beyond)
+            for c in before.getOutgoing():
+                via = c.getViaLaneID()
+                if via and c.getToLane().getID() == lane.getID():
+                    out[via] = Upstream(via, toward, next_edge, 0.0, beyond)
+            frontier.append((before, toward, beyond))
+    return tuple(sorted(out.values(), key=lambda u: u.lane))
 
 
 def _with_feeders(chosen: dict[str, JunctionModel], nodes: dict) -> dict[str, JunctionModel]:
     """Give every junction with a too-short incoming lane the lanes that lead onto it
     (unless they approach another controlled junction: the controller releases a vehicle
-    into such a lane only together with the junction behind it)."""
+    into such a lane only together with the junction behind it; or end at a signal: the
+    controller never holds traffic at a signal's stop line), and its flowing and major lanes
+    the lanes upstream of them, watched for gaps."""
     incoming = {lane for j in chosen.values() for lane in j.incoming_lanes}
     out = {}
     for jid, j in chosen.items():
-        feeders, flowing = [], set(j.flowing_lanes)
+        feeders, flowing, major = [], set(j.flowing_lanes), set(j.major_lanes)
+        lanes = {ln.getID(): ln for e in nodes[jid].getIncoming() for ln in e.getLanes()}
         for lane_id, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True):
             if length >= MIN_APPROACH_M:
                 continue
-            edge_id = lane_id.rsplit("_", 1)[0]
-            edge = next(e for e in nodes[jid].getIncoming() if e.getID() == edge_id)
-            lane = next(ln for ln in edge.getLanes() if ln.getID() == lane_id)
+            lane = lanes[lane_id]
+            via = lane.getEdge().getFromNode()
+            if "traffic_light" in via.getType():
+                continue
             for f in lane.getIncoming():
                 if f.getID() in incoming or not f.allows(VEHICLE_CLASS):
                     continue
-                via = edge.getFromNode().getID()
-                feeders.append(Feeder(f.getID(), lane_id, float(f.getLength()), length, via))
+                feeders.append(
+                    Feeder(f.getID(), lane_id, float(f.getLength()), length, via.getID())
+                )
                 if lane_id in j.flowing_lanes:
                     flowing.add(f.getID())
-        out[jid] = (
-            dataclasses.replace(j, feeders=tuple(feeders), flowing_lanes=frozenset(flowing))
-            if feeders
-            else j
+                if lane_id in j.major_lanes:
+                    major.add(f.getID())
+        upstream = _upstream(nodes[jid], set(j.flowing_lanes | j.major_lanes))
+        out[jid] = dataclasses.replace(
+            j,
+            feeders=tuple(feeders),
+            flowing_lanes=frozenset(flowing),
+            major_lanes=frozenset(major),
+            upstream=upstream,
         )
     return out
 
