@@ -20,6 +20,7 @@ from ..model.errors import ScenarioError
 from .bundled import resolve_scenario
 from .checks import check_values
 from .schema import Scenario
+from .sumocfg import is_sumocfg, merged, sumocfg_keys
 from .yaml_strict import StrictLoader, load_yaml, load_yaml_value, read_text_file
 
 #: Keys the loader fills in itself; never offered to (or accepted from) a user.
@@ -30,6 +31,8 @@ def load_scenario(scenario: str | Path, overrides: typing.Sequence[str] = ()) ->
     """Read a scenario (a file, or the name of a bundled one), apply ``key=value``
     overrides, validate, and return it."""
     path = resolve_scenario(scenario)
+    if is_sumocfg(path):  # a SUMO configuration is the scenario "network: <it>"
+        return _scenario_from_raw({"network": path.name}, {}, overrides, path)
     text = read_text_file(path, "scenario file")
     return scenario_from_text(text, overrides, source=path)
 
@@ -45,8 +48,30 @@ def scenario_from_text(
     for key in INTERNAL_KEYS & set(raw):
         raise ScenarioError(f"{where}{key}: unknown key (set by the loader, not in a file)")
     raw.setdefault("name", source.stem if source else "scenario")
+    return _scenario_from_raw(raw, lines, overrides, source)
+
+
+def _scenario_from_raw(
+    raw: dict, lines: dict[str, int], overrides: typing.Sequence[str], source: Path | None
+) -> Scenario:
+    """Overrides applied, a ``network: x.sumocfg`` expanded (the scenario's keys win), built
+    and checked."""
+    where = f"{source}: " if source else ""
     for item in overrides:
         _apply_override(raw, item)
+    cfg_keys: set[str] = set()
+    if isinstance(raw.get("network"), str) and is_sumocfg(raw["network"]):
+        cfg = Path(raw["network"]).expanduser()
+        if not cfg.is_absolute() and source is not None:
+            cfg = source.parent / cfg
+        try:
+            keys = sumocfg_keys(cfg)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{where}{exc}") from None
+        if "name" in raw:
+            keys.pop("name")
+        cfg_keys = set(_dotted(keys))
+        raw = merged(keys, {k: v for k, v in raw.items() if k != "network"})
     if source is not None:
         raw["base_dir"] = str(source.parent.resolve())
     try:
@@ -58,6 +83,8 @@ def scenario_from_text(
         overridden = {item.partition("=")[0].strip() for item in overrides}
         if key in overridden:
             at = " (set by an override)"
+        elif key in cfg_keys and key not in lines:
+            at = " (from the .sumocfg)"
         else:
             at = f" (line {lines[key]})" if key in lines else ""
         raise ScenarioError(f"{where}{exc}{at}") from None
@@ -108,6 +135,14 @@ def set_dotted(raw: dict, key: str, value: Any) -> None:
             )
         node = child
     node[parts[-1]] = value
+
+
+def _dotted(data: dict, prefix: str = "") -> typing.Iterator[str]:
+    """The dotted keys of a nested mapping (``demand.route_files``)."""
+    for key, value in data.items():
+        yield f"{prefix}{key}"
+        if isinstance(value, dict):
+            yield from _dotted(value, f"{prefix}{key}.")
 
 
 def _key_lines(text: str) -> dict[str, int]:

@@ -44,7 +44,8 @@ class Scenario:
     """One simulation setup. Durations in seconds, speeds in m/s."""
 
     name: str
-    #: Bundled network name (see ``gameplan-sumo networks list``) or a path to a ``.net.xml``.
+    #: Bundled network name (see ``gameplan-sumo networks list``), a path to a ``.net.xml``, or
+    #: a ``.sumocfg`` (its network, route and additional files, end and step length).
     network: str
     schema_version: int = SCHEMA_VERSION
     #: Junction ids to observe and control, or ``auto`` (every node with >= 2 incoming edges).

@@ -20,25 +20,62 @@ from ..model.seeds import SeedPlan
 from .population import Driver, draw_drivers, individualise
 from .settings import DemandConfig, DriversConfig
 
+#: SUMO's vehicle class of a vType that names none (and of SUMO's default type).
+PASSENGER = "passenger"
+
+
+@dataclass(frozen=True)
+class UserVType:
+    """A vType of the user's files as duarouter wrote it: its attributes but the id (SUMO
+    strings: ``length``, ``vClass``, ``guiShape`` ...) and its inner XML (``<param>`` ...)."""
+
+    id: str
+    attributes: tuple[tuple[str, str], ...] = ()
+    inner_xml: str = ""
+    #: Known to SUMO without our routes file (an additional file's, or SUMO's default types).
+    external: bool = False
+
+    @property
+    def vclass(self) -> str:
+        return dict(self.attributes).get("vClass", PASSENGER)
+
 
 @dataclass(frozen=True)
 class GivenTrip:
-    """A vehicle of a user's route file, already routed: id, departure [s], route edges."""
+    """A vehicle of a user's route file, already routed: id, departure [s], route edges, its
+    own vType (None: SUMO's default car), and its other attributes (``depart``,
+    ``departLane``, ``line`` ...) and inner XML (route, stops, params) as duarouter wrote them."""
 
     id: str
     depart_s: float
     route: tuple[str, ...]
+    vtype: UserVType | None = None
+    attributes: tuple[tuple[str, str], ...] = ()
+    inner_xml: str = ""
+
+    @property
+    def vclass(self) -> str:
+        return self.vtype.vclass if self.vtype else PASSENGER
 
 
 @dataclass(frozen=True)
 class PlannedVehicle:
+    """A vehicle of the run. ``driver``: its simulated human (None for a user's vehicle of
+    another class than passenger: a bus, a truck, a bicycle keep their own types)."""
+
     id: str
     depart_s: float
     approach: str
     destination: str
     route: tuple[str, ...]
     episode: int
-    driver: Driver
+    driver: Driver | None
+    #: The user's vehicle it stands for (routes mode), else None (generated demand).
+    given: GivenTrip | None = None
+
+    @property
+    def vclass(self) -> str:
+        return self.given.vclass if self.given else PASSENGER
 
 
 def approach_rates(demand: DemandConfig, net: NetworkModel) -> dict[str, float]:
@@ -64,8 +101,8 @@ def plan_vehicles(
     given: Sequence[GivenTrip] = (),
 ) -> list[PlannedVehicle]:
     """All vehicles of a run, sorted by departure time (flows for ``duration_s`` [s]); in
-    ``routes`` mode the ``given`` trips of the user's files, each with a driver drawn from
-    the population (so ground truth and welfare are defined for every vehicle)."""
+    ``routes`` mode the ``given`` trips of the user's files, each passenger vehicle with a
+    driver drawn from the population (other classes keep their own types, without one)."""
     if demand.mode == "routes":
         return _given_vehicles(given, population, seeds)
     destinations = {src: sorted(net.routes_from(src)) for src in net.source_edges}
@@ -115,7 +152,8 @@ def plan_vehicles(
 
 
 def vtype_id(vehicle_id: str) -> str:
-    """Every vehicle has a vType of its own, holding its driver's style."""
+    """Every vehicle with a driver has a vType of its own, holding its driver's style (in
+    routes mode a copy of the user's vType with the style's keys overridden)."""
     return f"t_{vehicle_id}"
 
 
@@ -125,6 +163,7 @@ GROUND_TRUTH_COLUMNS = (
     "approach",
     "destination",
     "episode",
+    "vclass",
     "driver_class",
     "aggressive",
     "valuation",
@@ -133,21 +172,24 @@ GROUND_TRUTH_COLUMNS = (
 
 
 def ground_truth_frame(vehicles: list[PlannedVehicle]) -> pd.DataFrame:
-    """Per-vehicle ground truth for evaluation (never passed to a controller)."""
+    """Per-vehicle ground truth for evaluation (never passed to a controller); a vehicle
+    without a driver has no driver class and no valuation (NaN)."""
     rows = []
     for v in vehicles:
+        d = v.driver
         row = {
             "vehicle_id": v.id,
             "planned_depart_s": v.depart_s,
             "approach": v.approach,
             "destination": v.destination,
             "episode": v.episode,
-            "driver_class": v.driver.driver_class,
-            "aggressive": v.driver.aggressive,
-            "valuation": v.driver.valuation,
-            "strategic": v.driver.strategic,
+            "vclass": v.vclass,
+            "driver_class": d.driver_class if d else None,
+            "aggressive": d.aggressive if d else False,
+            "valuation": d.valuation if d else float("nan"),
+            "strategic": d.strategic if d else False,
         }
-        row.update({f"style_{k}": val for k, val in v.driver.vtype_params.items()})
+        row.update({f"style_{k}": val for k, val in d.vtype_params.items()} if d else {})
         rows.append(row)
     return pd.DataFrame(rows, columns=None if rows else list(GROUND_TRUTH_COLUMNS))
 
@@ -155,16 +197,22 @@ def ground_truth_frame(vehicles: list[PlannedVehicle]) -> pd.DataFrame:
 def _given_vehicles(
     given: Sequence[GivenTrip], population: DriversConfig, seeds: SeedPlan
 ) -> list[PlannedVehicle]:
+    """The user's vehicles in departure order; only passenger vehicles get a driver (the
+    population's styles are car drivers' styles)."""
     if not given:
         raise ScenarioError("demand.route_files: no vehicle in the given route files")
     trips = sorted(given, key=lambda t: (t.depart_s, t.id))
+    cars = [t for t in trips if t.vclass == PASSENGER]
     drivers = draw_drivers(
-        len(trips), seeds.rng("drivers"), population.aggressive_share, population.aggressive_count
+        len(cars), seeds.rng("drivers"), population.aggressive_share, population.aggressive_count
     )
     drivers = individualise(
         drivers, seeds.rng("styles"), population.style_noise, population.strategic_share
     )
+    driver_of = dict(zip((t.id for t in cars), drivers, strict=True))
     return [
-        PlannedVehicle(t.id, t.depart_s, t.route[0], t.route[-1], t.route, -1, d)
-        for t, d in zip(trips, drivers, strict=True)
+        PlannedVehicle(
+            t.id, t.depart_s, t.route[0], t.route[-1], t.route, -1, driver_of.get(t.id), t
+        )
+        for t in trips
     ]

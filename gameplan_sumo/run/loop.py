@@ -229,7 +229,7 @@ def _build_controller(
     if not isinstance(controller, TurnOrderControl):
         return controller, None
     drivers = Drivers(
-        {v.id: v.driver for v in prep.vehicles},
+        {v.id: v.driver for v in prep.vehicles if v.driver is not None},
         s.incentive,
         s.seeds.rng("humans"),
         s.step_length_s,

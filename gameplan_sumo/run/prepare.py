@@ -125,16 +125,16 @@ def prepare_run(
     net_path = without_signals(net_path, s.signals, s.signal_removal_type)
     network = load_network_model(net_path, s.junctions)
     given = []
+    extra = _extra_files(s)
     if s.demand.mode == "routes":
         files = resolve_route_files(s.demand.route_files, s.base_dir)
-        given = read_route_files(files, net_path)
+        given = read_route_files(files, net_path, _option_files(s, "additional-files"))
     try:
         vehicles = plan_vehicles(s.demand, s.drivers, s.duration_s, network, s.seeds, given)
     except ValueError as exc:
         if isinstance(exc, ScenarioError):
             raise
         raise ScenarioError(f"drivers.aggressive_count: {exc}") from None
-    extra = _extra_files(s)
     if not vehicles and not any(k == "route-files" for k in s.sumo.options):
         raise ScenarioError(
             "demand.veh_per_hour: no vehicle is planned (every flow is 0 veh/h); "
@@ -148,19 +148,21 @@ def prepare_run(
 
 def _extra_files(s: Scenario) -> tuple[Path, ...]:
     """Route / additional files named in ``sumo.options`` (relative to the scenario's folder)."""
+    return tuple(path for key in APPENDED for path in _option_files(s, key))
+
+
+def _option_files(s: Scenario, key: str) -> list[Path]:
+    """The files of one of the ``sumo.options`` ``route-files`` / ``additional-files``."""
+    value = s.sumo.options.get(key)
     found = []
-    for key in APPENDED:
-        value = s.sumo.options.get(key)
-        if value is None:
-            continue
-        for name in _extra_names(str(value)):
-            path = Path(name).expanduser()
-            if not path.is_absolute() and s.base_dir:
-                path = Path(s.base_dir) / path
-            if not path.is_file():
-                raise ScenarioError(f"sumo.options.{key}: no such file {name!r}")
-            found.append(path.resolve())
-    return tuple(found)
+    for name in _extra_names(str(value)) if value is not None else []:
+        path = Path(name).expanduser()
+        if not path.is_absolute() and s.base_dir:
+            path = Path(s.base_dir) / path
+        if not path.is_file():
+            raise ScenarioError(f"sumo.options.{key}: no such file {name!r}")
+        found.append(path.resolve())
+    return found
 
 
 def _link_or_copy(source: Path, target: Path) -> None:

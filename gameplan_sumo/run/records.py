@@ -116,11 +116,12 @@ def time_welfare(
     """Mean over vehicles of v_i / t_i, the paper's time reward weighted by the hidden
     valuation: t_i is the time from becoming an active agent until entering the junction,
     plus ``turn_time_s``. The same vehicles for the same seed whatever the strategy, so it
-    compares strategies on the same runs (per-auction welfare does not: auctions differ)."""
+    compares strategies on the same runs (per-auction welfare does not: auctions differ).
+    Vehicles without a driver (no valuation: a bus, a truck) are left out."""
     values = [
         valuations[e.vehicle] / (e.go_s - e.active_s + turn_time_s)
         for e in entries
-        if e.vehicle in valuations and e.how != "unheld"
+        if e.vehicle in valuations and e.how != "unheld" and not math.isnan(valuations[e.vehicle])
     ]
     return round(float(np.mean(values)), 6) if values else None
 

@@ -1,5 +1,7 @@
 """A user's own SUMO route, trip and flow files, routed by SUMO's duarouter into one vehicle
-per departure with its full route (lane permissions respected for passenger cars)."""
+per departure with its full route, its own vType and attributes (each vehicle routed by the
+lane permissions of its own vClass; public transport, which duarouter skips by default, too).
+"""
 
 from __future__ import annotations
 
@@ -9,9 +11,13 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..drivers.demand import GivenTrip
+from ..drivers.demand import GivenTrip, UserVType
 from ..model.errors import ScenarioError
 from .binaries import binary
+from .permissions import DEFAULT_TYPES, check_input_routes, check_routes, edge_classes
+
+#: Vehicle attributes that are not copied as they are (the id is kept, the type is ours).
+_NOT_COPIED = ("id", "type")
 
 
 def resolve_route_files(files: Sequence[str], base_dir: str | None) -> list[Path]:
@@ -29,8 +35,14 @@ def resolve_route_files(files: Sequence[str], base_dir: str | None) -> list[Path
     return out
 
 
-def read_route_files(files: Sequence[Path], net_path: Path) -> list[GivenTrip]:
-    """Every vehicle the files describe (trips and flows expanded), with its route."""
+def read_route_files(
+    files: Sequence[Path], net_path: Path, additional: Sequence[Path] = ()
+) -> list[GivenTrip]:
+    """Every vehicle the files describe (trips and flows expanded), with its route and own
+    vType; ``additional``: the scenario's additional files (bus stops, vTypes) they refer to.
+    A route over an edge its vehicle's class may not use is a ScenarioError naming both."""
+    allowed = edge_classes(net_path)
+    check_input_routes(files, additional, allowed)
     with tempfile.TemporaryDirectory(prefix="gameplan-sumo-routes-") as tmp:
         out = Path(tmp) / "routed.rou.xml"
         cmd = [
@@ -41,22 +53,65 @@ def read_route_files(files: Sequence[Path], net_path: Path) -> list[GivenTrip]:
             ",".join(str(f) for f in files),
             "--output-file",
             str(out),
+            "--ptline-routing",
             "--no-step-log",
             "--no-warnings",
         ]
+        if additional:
+            cmd += ["--additional-files", ",".join(str(f) for f in additional)]
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0 or not out.exists():
             lines = [ln for ln in (proc.stderr + proc.stdout).splitlines() if ln.strip()]
             errors = [ln for ln in lines if ln.startswith("Error")] or lines or ["unknown error"]
             raise ScenarioError(f"demand.route_files: duarouter: {errors[0]}")
-        trips = []
-        for el in ET.parse(out).getroot().iter("vehicle"):
-            route = el.find("route")
-            if route is None or not route.get("edges"):
-                continue
-            trips.append(
-                GivenTrip(
-                    el.get("id", ""), float(el.get("depart", 0)), tuple(route.get("edges").split())
-                )
-            )
+        trips = _routed_trips(ET.parse(out).getroot(), _vtype_ids(additional))
+    check_routes(trips, allowed)
     return trips
+
+
+def _routed_trips(root: ET.Element, external: set[str]) -> list[GivenTrip]:
+    """The vehicles of duarouter's output, each with its vType (written before its first use)."""
+    types = {
+        name: UserVType(name, (("vClass", vclass),), external=True)
+        for name, vclass in DEFAULT_TYPES.items()
+    }
+    trips = []
+    for el in root:
+        if el.tag == "vType":
+            name = el.get("id", "")
+            attrs = tuple((k, v) for k, v in el.attrib.items() if k != "id")
+            types[name] = UserVType(name, attrs, _inner_xml(el), external=name in external)
+        if el.tag != "vehicle":
+            continue
+        route = el.find("route")
+        if route is None or not route.get("edges"):
+            continue
+        type_id = el.get("type")
+        trips.append(
+            GivenTrip(
+                el.get("id", ""),
+                float(el.get("depart", 0)),
+                tuple(route.get("edges", "").split()),
+                types.get(type_id) if type_id else None,
+                tuple((k, v) for k, v in el.attrib.items() if k not in _NOT_COPIED),
+                _inner_xml(el),
+            )
+        )
+    return trips
+
+
+def _inner_xml(el: ET.Element) -> str:
+    return "".join(ET.tostring(child, encoding="unicode") for child in el).strip()
+
+
+def _vtype_ids(files: Sequence[Path]) -> set[str]:
+    """vTypes the additional files define (SUMO loads those itself)."""
+    ids = set()
+    for path in files:
+        try:
+            ids |= {el.get("id", "") for el in ET.parse(path).getroot().iter("vType")}
+        except ET.ParseError as exc:
+            raise ScenarioError(
+                f"sumo.options.additional-files: cannot read {path}: {exc}"
+            ) from None
+    return ids
