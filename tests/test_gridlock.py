@@ -168,10 +168,14 @@ RING_ROUTES = """<routes>
   <route id="rB" edges="inB BC CD DA outA"/>
   <route id="rC" edges="inC CD DA AB outB"/>
   <route id="rD" edges="inD DA AB BC outC"/>
-  <flow id="fA" begin="0" end="240" vehsPerHour="700" route="rA"/>
-  <flow id="fB" begin="0" end="240" vehsPerHour="700" route="rB"/>
-  <flow id="fC" begin="0" end="240" vehsPerHour="700" route="rC"/>
-  <flow id="fD" begin="0" end="240" vehsPerHour="700" route="rD"/>
+  <flow id="fA" begin="0" end="240" vehsPerHour="700" route="rA"
+        departLane="best" departSpeed="max" departPos="base"/>
+  <flow id="fB" begin="0" end="240" vehsPerHour="700" route="rB"
+        departLane="best" departSpeed="max" departPos="base"/>
+  <flow id="fC" begin="0" end="240" vehsPerHour="700" route="rC"
+        departLane="best" departSpeed="max" departPos="base"/>
+  <flow id="fD" begin="0" end="240" vehsPerHour="700" route="rD"
+        departLane="best" departSpeed="max" departPos="base"/>
 </routes>
 """
 
