@@ -84,3 +84,34 @@ def test_a_ring_is_not_a_major_road():
     )
     cmds = ctl.decide(_snap(0, [("major", "W2C_0", 170, 20), ("minor", "S2C_0", 199, 0)]))
     assert SetSpeed("major", 10.0) in cmds, "ring traffic behind in the order opens a gap"
+
+
+def test_the_gap_check_looks_upstream_past_a_sub_metre_ring_approach():
+    """The ring lane into C is 0.5 m long; a ring vehicle 20 m before it on the lane
+    upstream (the neighbouring junction's exit), at 8.5 m/s, is 2.4 s away: no entry yet."""
+    from gameplan_sumo.model.network import Upstream
+
+    ring = dataclasses.replace(
+        T,
+        incoming_lane_length_m=(0.5, 200.0),
+        flowing_lanes=frozenset({"W2C_0"}),
+        major_lanes=frozenset(),
+        upstream=(
+            Upstream("U_0", "W2C_0", "W2C", 40.0, 0.5),
+            Upstream(":K_0_0", "W2C_0", "W2C", 0.0, 0.5),
+        ),
+    )
+    ctl = TurnController(
+        {"C": ring},
+        FixedBids({}),
+        "fixed",
+        ControlConfig(merge_gap_s=3.0),
+        True,
+        np.random.default_rng(0),
+    )
+    coming = ("ring", "U_0", 20.0, 8.5, "W2C")
+    cmds = ctl.decide(_snap(0, [coming, ("entry", "S2C_0", 199, 0)]))
+    assert not [c for c in cmds if isinstance(c, Release)]
+    elsewhere = ("ring", "U_0", 20.0, 8.5, "X")  # it turns off before C
+    cmds = ctl.decide(_snap(0.5, [elsewhere, ("entry", "S2C_0", 199, 0)]))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["entry"]

@@ -16,6 +16,7 @@ class FlowingTraffic:
         self.settings = settings
         #: incoming lane -> its stop line (the lane's length) [m]
         self._stop_line_m = stop_line_m
+        self._lanes_of: tuple[Snapshot, dict[str, list[int]]] | None = None
 
     def gap_is_open(
         self,
@@ -24,18 +25,47 @@ class FlowingTraffic:
         link: int | None,
         on_lanes: dict[str, list[int]],
     ) -> bool:
-        """No vehicle on a conflicting flowing lane would reach the junction within
-        ``merge_gap_s`` [s] of a release now of movement ``link``."""
+        """No vehicle on a conflicting flowing lane, or on its way there along the lanes
+        upstream (``JunctionModel.upstream``, across other junctions), would reach the
+        junction within ``merge_gap_s`` [s] of a release now of movement ``link``."""
+        gap_s, pos, speed = self.settings.merge_gap_s, snap.lane_pos_m, snap.speed_m_s
         for lane in model.flowing_lanes:
             length = self._stop_line_m[lane]
             for i in on_lanes.get(lane, ()):
                 other = model.movement(snap.lane[i], *snap.next_edges(i))
                 if link is not None and other is not None and not model.conflict(link, other.index):
                     continue
-                distance = length - snap.lane_pos_m[i]
-                if distance < self.settings.merge_gap_s * max(snap.speed_m_s[i], 0.1):
+                if length - pos[i] < gap_s * max(speed[i], 0.1):
+                    return False
+        if not model.upstream:
+            return True
+        by_lane = self._by_lane(snap)
+        nxt = snap.next_edge
+        for up in model.upstream:
+            found = by_lane.get(up.lane)
+            if not found or (link is not None and not self._crosses(model, up.toward, link)):
+                continue
+            for i in found:
+                if nxt and nxt[i] != up.next_edge:
+                    continue  # on this lane, but not on its way here
+                distance = max(0.0, up.length_m - pos[i]) + up.beyond_m
+                if distance < gap_s * max(speed[i], 0.1):
                     return False
         return True
+
+    def _by_lane(self, snap: Snapshot) -> dict[str, list[int]]:
+        """lane -> its vehicles in ``snap`` (built once per snapshot, when a gap is asked)."""
+        if self._lanes_of is None or self._lanes_of[0] is not snap:
+            by_lane: dict[str, list[int]] = {}
+            for i, lane in enumerate(snap.lane):
+                by_lane.setdefault(lane, []).append(i)
+            self._lanes_of = (snap, by_lane)
+        return self._lanes_of[1]
+
+    @staticmethod
+    def _crosses(model: JunctionModel, lane: str, link: int) -> bool:
+        """Does any movement from incoming ``lane`` conflict with ``link``?"""
+        return any(k.from_lane == lane and model.conflict(link, k.index) for k in model.links)
 
     def yield_to(
         self, slowed: set[str], v: str, speed_m_s: float, must_yield: bool
