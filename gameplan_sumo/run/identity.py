@@ -15,6 +15,7 @@ from pathlib import Path
 from .. import __version__
 from ..config.schema import Scenario
 from ..sumo.networks import resolve_network
+from ..sumo.routefiles import route_file_path
 
 
 @functools.lru_cache(maxsize=64)
@@ -41,7 +42,7 @@ def scenario_digest(scenario: Scenario, net_path: Path | None = None) -> str:
     doc = {"scenario": data, "network": file_digest(net), "version": __version__}
     route_files = getattr(scenario.demand, "route_files", None) or []
     if route_files:  # demand read from the user's route files: their content counts
-        doc["demand.route_files"] = [_extra_digest(scenario, p) for p in route_files]
+        doc["demand.route_files"] = [_route_file_digest(scenario, p) for p in route_files]
     for key in ("route-files", "additional-files"):
         if key in scenario.sumo.options:  # extra inputs count by their content too
             doc[key] = [
@@ -55,6 +56,11 @@ def _extra_digest(scenario: Scenario, name: str) -> str:
     path = Path(name).expanduser()
     if not path.is_absolute() and scenario.base_dir:
         path = Path(scenario.base_dir) / path
+    return file_digest(path) if path.is_file() else f"missing:{name}"
+
+
+def _route_file_digest(scenario: Scenario, name: str) -> str:
+    path = route_file_path(name, scenario.base_dir)
     return file_digest(path) if path.is_file() else f"missing:{name}"
 
 

@@ -142,7 +142,9 @@ def prepare_run(
     extra = _extra_files(s)
     if s.demand.mode == "routes":
         files = resolve_route_files(s.demand.route_files, s.base_dir)
-        given = read_route_files(files, net_path, _option_files(s, "additional-files"))
+        given = read_route_files(
+            files, net_path, _option_files(s, "additional-files"), s.duration_s
+        )
     try:
         vehicles = plan_vehicles(s.demand, s.drivers, s.duration_s, network, s.seeds, given)
     except ValueError as exc:

@@ -13,20 +13,34 @@ from pathlib import Path
 
 from ..drivers.demand import GivenTrip, UserVType
 from ..model.errors import ScenarioError
-from .binaries import binary
+from .binaries import binary, sumo_home
+from .networks import SUMO_PREFIX
 from .permissions import DEFAULT_TYPES, check_input_routes, check_routes, edge_classes
 
 #: Vehicle attributes that are not copied as they are (the id is kept, the type is ours).
 _NOT_COPIED = ("id", "type")
 
 
+def route_file_path(name: str, base_dir: str | None) -> Path:
+    """Where a route file named in a scenario is: ``sumo:tools/game/...`` relative to the
+    installed SUMO's home (as ``network:``), else relative to the scenario's folder."""
+    if name.startswith(SUMO_PREFIX):
+        home = sumo_home()
+        if home is None:
+            raise ScenarioError(f"demand.route_files: {name!r} needs an installed SUMO")
+        return home / name.removeprefix(SUMO_PREFIX)
+    path = Path(name).expanduser()
+    if not path.is_absolute() and base_dir:
+        path = Path(base_dir) / path
+    return path
+
+
 def resolve_route_files(files: Sequence[str], base_dir: str | None) -> list[Path]:
-    """The route files of a scenario (relative to its folder), checked to exist."""
+    """The route files of a scenario (relative to its folder, or ``sumo:`` paths into the
+    installed SUMO), checked to exist."""
     out = []
     for k, name in enumerate(files):
-        path = Path(name).expanduser()
-        if not path.is_absolute() and base_dir:
-            path = Path(base_dir) / path
+        path = route_file_path(name, base_dir)
         if not path.is_file():
             raise ScenarioError(f"demand.route_files[{k}]: no such file {name!r}")
         out.append(path.resolve())
@@ -36,11 +50,16 @@ def resolve_route_files(files: Sequence[str], base_dir: str | None) -> list[Path
 
 
 def read_route_files(
-    files: Sequence[Path], net_path: Path, additional: Sequence[Path] = ()
+    files: Sequence[Path],
+    net_path: Path,
+    additional: Sequence[Path] = (),
+    end_s: float | None = None,
 ) -> list[GivenTrip]:
     """Every vehicle the files describe (trips and flows expanded), with its route and own
-    vType; ``additional``: the scenario's additional files (bus stops, vTypes) they refer to.
-    A route over an edge its vehicle's class may not use is a ScenarioError naming both."""
+    vType; ``additional``: the scenario's additional files (bus stops, vTypes) they refer to;
+    with ``end_s`` only vehicles departing before it (the demand period: a flow running all
+    day is expanded only that far). A route over an edge its vehicle's class may not use is
+    a ScenarioError naming both."""
     allowed = edge_classes(net_path)
     check_input_routes(files, additional, allowed)
     with tempfile.TemporaryDirectory(prefix="gameplan-sumo-routes-") as tmp:
@@ -59,12 +78,16 @@ def read_route_files(
         ]
         if additional:
             cmd += ["--additional-files", ",".join(str(f) for f in additional)]
+        if end_s is not None:
+            cmd += ["--end", str(end_s)]
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0 or not out.exists():
             lines = [ln for ln in (proc.stderr + proc.stdout).splitlines() if ln.strip()]
             errors = [ln for ln in lines if ln.startswith("Error")] or lines or ["unknown error"]
             raise ScenarioError(f"demand.route_files: duarouter: {errors[0]}")
         trips = _routed_trips(ET.parse(out).getroot(), _vtype_ids(additional))
+    if end_s is not None:
+        trips = [t for t in trips if t.depart_s < end_s]
     check_routes(trips, allowed)
     return trips
 
