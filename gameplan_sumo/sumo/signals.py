@@ -82,6 +82,12 @@ def _converted(path: Path, what: str, options: list[str], node_patch: str | None
             patch.write_text(node_patch, encoding="utf-8")
             cmd += ["-n", str(patch)]
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if (proc.returncode != 0 or not out.exists()) and set(ids) == set(present):
+            # netconvert 1.28 dies without a word on some loaded programs of a junction it
+            # no longer signals (bs3d's game programs); with every signal removed, no loaded
+            # program is needed, so convert again discarding them.
+            cmd.append("--tls.discard-loaded")
+            proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0 or not out.exists():
             raise ScenarioError(f"signals: {netconvert_failure(proc)}")
         os.replace(out, target)
