@@ -163,6 +163,11 @@ class VehicleObservation(BaseModel):
     lane_pos_m: float = Field(ge=0, le=100_000)
     #: Intended movement: the next edge of its route ('' at its last edge or unknown).
     next_edge: OptionalId = ""
+    #: The edge of its route after ``next_edge`` ('' when unknown): its turn at a junction
+    #: just beyond an approach too short to stop on.
+    after_next_edge: OptionalId = ""
+    #: Its length [m] (SUMO's default car when not measured).
+    length_m: float = Field(5.0, gt=0, le=100)
 
 
 class ObservationBatch(BaseModel):

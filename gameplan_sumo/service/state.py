@@ -26,8 +26,9 @@ from .schema import DefectionReport, ObservationBatch
 from .settings import ServiceSettings
 from .wire import command_to_json, event_to_json
 
-#: A vehicle's last observation: (x, y, speed, heading, lane, lane_pos, next_edge).
-Row = tuple[float, float, float, float, str, float, str]
+#: A vehicle's last observation: (x, y, speed, heading, lane, lane_pos, next_edge,
+#: after_next_edge, length).
+Row = tuple[float, float, float, float, str, float, str, str, float]
 
 
 class RecordingProfile:
@@ -98,7 +99,17 @@ class Area:
             if v.id in seen:
                 raise ServiceError(422, f"vehicles.{k}.id", f"{v.id!r} appears twice")
             seen.add(v.id)
-            row = (v.x_m, v.y_m, v.speed_m_s, v.heading_deg, v.lane, v.lane_pos_m, v.next_edge)
+            row = (
+                v.x_m,
+                v.y_m,
+                v.speed_m_s,
+                v.heading_deg,
+                v.lane,
+                v.lane_pos_m,
+                v.next_edge,
+                v.after_next_edge,
+                v.length_m,
+            )
             table[v.id] = (t, row)
         expired: list[str] = []
         if not batch.complete:
@@ -126,9 +137,21 @@ class Area:
         rows = [entry[1] for entry in table.values()]
         if not rows:
             return Snapshot.empty(time_s)
-        x, y, speed, heading, lane, pos, nxt = zip(*rows, strict=True)
+        x, y, speed, heading, lane, pos, nxt, after, length = zip(*rows, strict=True)
         arr = np.array
-        return Snapshot(time_s, ids, arr(x), arr(y), arr(speed), arr(heading), lane, arr(pos), nxt)
+        return Snapshot(
+            time_s,
+            ids,
+            arr(x),
+            arr(y),
+            arr(speed),
+            arr(heading),
+            lane,
+            arr(pos),
+            nxt,
+            after,
+            arr(length, dtype=float),
+        )
 
     def observe(self, batch: ObservationBatch, digest: str) -> dict:
         """Feed one batch to the controller; the answer (see ``ObservationAnswer``)."""

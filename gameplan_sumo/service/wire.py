@@ -67,6 +67,8 @@ def entry_from_json(d: dict) -> JunctionEntry:
 def snapshot_to_vehicles(snap: Snapshot) -> list[dict]:
     """The snapshot's vehicles as observation records (``next_edge`` '' when not observed)."""
     nxt = snap.next_edge or ("",) * len(snap.ids)
+    after = snap.after_next_edge or ("",) * len(snap.ids)
+    lengths = [snap.length_of(i) for i in range(len(snap.ids))]
     columns = zip(
         snap.ids,
         snap.x_m.tolist(),
@@ -76,9 +78,22 @@ def snapshot_to_vehicles(snap: Snapshot) -> list[dict]:
         snap.lane,
         snap.lane_pos_m.tolist(),
         nxt,
+        after,
+        lengths,
         strict=True,
     )
-    keys = ("id", "x_m", "y_m", "speed_m_s", "heading_deg", "lane", "lane_pos_m", "next_edge")
+    keys = (
+        "id",
+        "x_m",
+        "y_m",
+        "speed_m_s",
+        "heading_deg",
+        "lane",
+        "lane_pos_m",
+        "next_edge",
+        "after_next_edge",
+        "length_m",
+    )
     return [dict(zip(keys, row, strict=True)) for row in columns]
 
 

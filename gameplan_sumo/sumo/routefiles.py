@@ -5,6 +5,7 @@ lane permissions of its own vClass; public transport, which duarouter skips by d
 
 from __future__ import annotations
 
+import gzip
 import subprocess
 import tempfile
 import xml.etree.ElementTree as ET
@@ -69,7 +70,7 @@ def read_route_files(
             "--net-file",
             str(net_path),
             "--route-files",
-            ",".join(str(f) for f in files),
+            ",".join(str(f) for f in _with_named_default_type(files, Path(tmp))),
             "--output-file",
             str(out),
             "--ptline-routing",
@@ -90,6 +91,45 @@ def read_route_files(
         trips = [t for t in trips if t.depart_s < end_s]
     check_routes(trips, allowed)
     return trips
+
+
+#: SUMO's name for the type (or type distribution) of vehicles that name none.
+SUMO_DEFAULT_TYPE = "DEFAULT_VEHTYPE"
+#: What it is renamed to for duarouter, which then writes the type it drew for each vehicle
+#: (for the default it writes none, and the route it found may be a bicycle's).
+NAMED_DEFAULT_TYPE = "gameplan_sumo_default"
+_DEPARTING = ("vehicle", "flow", "trip")
+
+
+def _with_named_default_type(files: Sequence[Path], tmp: Path) -> list[Path]:
+    """``files``, or copies in ``tmp`` where a user's own ``DEFAULT_VEHTYPE`` (a type or a
+    distribution) has another name that every vehicle without a type names."""
+    roots = [_parse(f) for f in files]
+    defines = any(
+        el.get("id") == SUMO_DEFAULT_TYPE
+        for root in roots
+        for el in root.iter()
+        if el.tag in ("vType", "vTypeDistribution")
+    )
+    if not defines:
+        return list(files)
+    out = []
+    for k, (path, root) in enumerate(zip(files, roots, strict=True)):
+        for el in root.iter():
+            if el.tag in ("vType", "vTypeDistribution") and el.get("id") == SUMO_DEFAULT_TYPE:
+                el.set("id", NAMED_DEFAULT_TYPE)
+            elif el.tag in _DEPARTING and el.get("type", SUMO_DEFAULT_TYPE) == SUMO_DEFAULT_TYPE:
+                el.set("type", NAMED_DEFAULT_TYPE)
+        copy = tmp / f"{k}-{path.name.removesuffix('.gz')}"
+        ET.ElementTree(root).write(copy, encoding="utf-8")
+        out.append(copy)
+    return out
+
+
+def _parse(path: Path) -> ET.Element:
+    """The root of an XML file, gzipped or not."""
+    with gzip.open(path) if path.suffix == ".gz" else open(path, "rb") as fh:
+        return ET.parse(fh).getroot()
 
 
 def _routed_trips(root: ET.Element, external: set[str]) -> list[GivenTrip]:

@@ -61,12 +61,23 @@ def without_signals(path: Path, signals: str | list[str], to_type: str = "priori
     if not ids:
         return path
     nodes = "".join(f'    <node id="{j}" type="{to_type}"/>\n' for j in ids)
-    return _converted(path, " ".join([*ids, to_type]), [], f"<nodes>\n{nodes}</nodes>\n")
+    patch = f"<nodes>\n{nodes}</nodes>\n"
+    # netconvert 1.28 dies without a word on some loaded programs of a junction it no longer
+    # signals (bs3d's game programs); with every signal removed, no loaded program is needed
+    every = set(ids) == set(present)
+    return _converted(path, " ".join([*ids, to_type]), [], patch, discard_on_failure=every)
 
 
-def _converted(path: Path, what: str, options: list[str], node_patch: str | None) -> Path:
+def _converted(
+    path: Path,
+    what: str,
+    options: list[str],
+    node_patch: str | None,
+    discard_on_failure: bool = False,
+) -> Path:
     """``path`` rebuilt by netconvert with ``options`` (and a plain-XML node patch), cached
-    under a hash of the file's content, ``what`` and the SUMO version."""
+    under a hash of the file's content, ``what`` and the SUMO version; if it fails and
+    ``discard_on_failure``, once more discarding the loaded signal programs."""
     digest = hashlib.sha256(Path(path).read_bytes())
     digest.update(" ".join([what, sumo_version()]).encode())
     target_dir = cache_dir() / "without-signals" / digest.hexdigest()[:16]
@@ -82,10 +93,7 @@ def _converted(path: Path, what: str, options: list[str], node_patch: str | None
             patch.write_text(node_patch, encoding="utf-8")
             cmd += ["-n", str(patch)]
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if (proc.returncode != 0 or not out.exists()) and set(ids) == set(present):
-            # netconvert 1.28 dies without a word on some loaded programs of a junction it
-            # no longer signals (bs3d's game programs); with every signal removed, no loaded
-            # program is needed, so convert again discarding them.
+        if (proc.returncode != 0 or not out.exists()) and discard_on_failure:
             cmd.append("--tls.discard-loaded")
             proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0 or not out.exists():
