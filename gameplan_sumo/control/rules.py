@@ -33,6 +33,8 @@ class Candidate:
     link: int | None
     #: The lane its movement leads onto ('' if unknown).
     exit_lane: str
+    #: Its lane serves its movement (False: it must still change lanes to take it).
+    on_its_lane: bool = True
 
 
 @dataclass
@@ -77,6 +79,18 @@ class RoomBehind:
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
         return self.box.has_room(p.model, c.link)
+
+
+@dataclass(frozen=True)
+class OnItsLane:
+    """Not from a lane that does not serve its movement: let go there, it would have to
+    change lanes into a queue that is held, and wait on it in the open."""
+
+    name: str = "it must change lanes to take its movement"
+    stands_aside: bool = True
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool:
+        return c.on_its_lane
 
 
 @dataclass(frozen=True)
@@ -140,6 +154,7 @@ def default_rules(
 ) -> tuple[ReleaseRule, ...]:
     """The controller's rules, those that make an agent stand aside first."""
     return (
+        OnItsLane(),
         RoomBehind(box),
         NoGridlock(gridlock),
         ClearJunction(),

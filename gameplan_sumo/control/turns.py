@@ -336,12 +336,15 @@ class TurnController:
         if not pending and not j.slowed:
             return cmds
         model, jid, gridlock = j.model, j.model.id, self.gridlock
-        by_index = model.links_by_index()
         candidates = {}
         for v in pending:
-            link = self.network.index_of(jid, snap, leads[v])
-            exit_lane = by_index[link].to_lane if link is not None else ""
-            candidates[v] = Candidate(v, snap.lane[leads[v]], link, exit_lane)
+            lane = snap.lane[leads[v]]
+            move = self.network.movement_of(jid, snap, leads[v])
+            if move is None:
+                candidates[v] = Candidate(v, lane, None, "")
+                continue
+            on_its_lane = move.from_lane == lane or model.fed_by(lane) is not None
+            candidates[v] = Candidate(v, lane, move.index, move.to_lane, on_its_lane)
         if gridlock.dissolving:  # its exits go first
             pending.sort(
                 key=lambda v: not gridlock.leaves(candidates[v].lane, candidates[v].exit_lane)
