@@ -109,7 +109,7 @@ class ShortApproaches:
         snap: Snapshot,
         traffic: JunctionTraffic,
         present: set[str],
-        in_network: set[str],
+        in_network: dict[str, int],
     ) -> Iterator[tuple[str, int | None]]:
         """Committed vehicles that have arrived at ``j``, with the movement they take (to be
         released there with no hold: they could not stop); ones that went elsewhere are

@@ -8,9 +8,29 @@ lane belongs to, instead of keeping maps of its own.
 
 from __future__ import annotations
 
+import dataclasses
+
 from ..model.agents import ActiveAgentIndex
 from ..model.network import JunctionModel, Lane, Link
 from ..model.snapshot import Snapshot
+
+
+def with_priority(junctions: dict[str, JunctionModel], priority: str) -> dict[str, JunctionModel]:
+    """The junctions as controlled under ``control.priority``: with ``flow`` the major lanes
+    of priority junctions flow; with ``auction`` they are held like every other approach."""
+    if priority not in ("flow", "auction"):
+        raise ValueError(f"control.priority: must be flow or auction, got {priority!r}")
+    if priority == "auction":
+        return {
+            jid: dataclasses.replace(j, major_lanes=frozenset()) if j.major_lanes else j
+            for jid, j in junctions.items()
+        }
+    return {
+        jid: dataclasses.replace(j, flowing_lanes=j.flowing_lanes | j.major_lanes)
+        if j.major_lanes
+        else j
+        for jid, j in junctions.items()
+    }
 
 
 class ControlledNetwork:

@@ -51,6 +51,13 @@ class ReleasePass:
     ahead: list[int | None] = field(default_factory=list)
     #: ...of those, the held (not flowing) ones: flowing traffic yields to them.
     held_ahead: list[int | None] = field(default_factory=list)
+    #: Released vehicle -> (how far along its movement's path its rear is, its length) [m]
+    #: (those on the junction or leaving it; the others count as not on it yet).
+    where: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    def occupancy(self, lane: str) -> list[tuple[int | None, float, float]]:
+        """Movements taken on the junction, as seen by an agent on ``lane``."""
+        return self.state.occupancy(self.where, lane)
 
     @property
     def model(self) -> JunctionModel:
@@ -107,19 +114,18 @@ class NoGridlock:
 
 @dataclass(frozen=True)
 class ClearJunction:
-    """Its movement conflicts with nothing on the junction (released vehicles, vehicles
-    committed to it) nor with any agent ahead of it in the order; one at a time: the
-    junction is empty and it is first."""
+    """Its movement conflicts with nothing on the junction (released vehicles whose rear has
+    not passed where their path crosses its own, vehicles committed to it) nor with any agent
+    ahead of it in the order; one at a time: the junction is empty and it is first."""
 
     name: str = "a conflicting vehicle is on the junction or ahead in the order"
     stands_aside: bool = False
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
-        busy = p.state.busy(c.lane)
+        taken = p.occupancy(c.lane)
         if not p.concurrent:
-            return not busy and not p.ahead
-        model = p.model
-        return not model.conflicts_with_any(c.link, busy) and not model.conflicts_with_any(
+            return not taken and not p.ahead
+        return not p.state.blocked(c.link, taken) and not p.model.conflicts_with_any(
             c.link, p.ahead
         )
 

@@ -6,10 +6,14 @@ bookkeeping of a release is written once.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from ..model.network import JunctionModel
 from .auction import AuctionResult
+
+#: (rear along the path, length) of a vehicle not on the junction yet: it blocks every foe.
+_NOT_ON_IT = (-math.inf, 0.0)
 
 
 @dataclass
@@ -75,6 +79,25 @@ class JunctionState:
             if onto != lane:
                 busy += links
         return busy
+
+    def occupancy(
+        self, where: dict[str, tuple[float, float]], lane: str = ""
+    ) -> list[tuple[int | None, float, float]]:
+        """Like :meth:`busy`, each movement with how far along its path the vehicle's rear
+        is and its length [m] (``where``; not on the junction yet where unknown)."""
+        out = [(link, *where.get(v, _NOT_ON_IT)) for v, link in self.released.items()]
+        for links, _, onto in self.committed.values():
+            if onto != lane:
+                out += [(link, *_NOT_ON_IT) for link in links]
+        return out
+
+    def blocked(self, link: int | None, occupancy: list[tuple[int | None, float, float]]) -> bool:
+        """Is movement ``link`` blocked by a vehicle of ``occupancy`` (an unknown movement,
+        on either side, by every one)?"""
+        if link is None:
+            return bool(occupancy)
+        blocks = self.model.blocks
+        return any(a is None or blocks(a, link, rear, length) for a, rear, length in occupancy)
 
     def waiting(self) -> list[str]:
         """The turn order's vehicles that have not gone yet (first to go first)."""

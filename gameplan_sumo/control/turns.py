@@ -27,8 +27,6 @@ on the junction.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from ..model.agents import ActiveAgentIndex, JunctionTraffic
@@ -50,28 +48,10 @@ from .chain import ShortApproaches
 from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
 from .flowing import FlowingTraffic
 from .gridlock import GridlockPrevention
-from .network import ControlledNetwork
+from .network import ControlledNetwork, with_priority
 from .rules import Candidate, ReleasePass, default_rules, objection
 from .settings import ControlConfig
 from .state import JunctionState
-
-
-def with_priority(junctions: dict[str, JunctionModel], priority: str) -> dict[str, JunctionModel]:
-    """The junctions as controlled under ``control.priority``: with ``flow`` the major lanes
-    of priority junctions flow; with ``auction`` they are held like every other approach."""
-    if priority not in ("flow", "auction"):
-        raise ValueError(f"control.priority: must be flow or auction, got {priority!r}")
-    if priority == "auction":
-        return {
-            jid: dataclasses.replace(j, major_lanes=frozenset()) if j.major_lanes else j
-            for jid, j in junctions.items()
-        }
-    return {
-        jid: dataclasses.replace(j, flowing_lanes=j.flowing_lanes | j.major_lanes)
-        if j.major_lanes
-        else j
-        for jid, j in junctions.items()
-    }
 
 
 class TurnController:
@@ -120,6 +100,7 @@ class TurnController:
         self.rules = default_rules(self.box, self.gridlock, self.flowing, self.chain)
         #: held vehicle -> (junction, movement) of its hold, to place a refused one.
         self._hold_of: dict[str, tuple[str, int | None]] = {}
+        self._where: dict[str, int] = {}
         self._next_auction = 0
 
     # -- what drivers are told (the TurnOrderControl interface) ---------------------------
@@ -189,7 +170,8 @@ class TurnController:
         traffic = self.network.index.traffic(snap)
         self.box.observe(snap)
         self.gridlock.observe(snap)
-        in_network = set(snap.ids)
+        #: vehicle -> its index in this step's snapshot
+        self._where = in_network = {v: i for i, v in enumerate(snap.ids)}
         commands: list[Command] = []
         for jid, j in self.junctions.items():
             t = traffic[jid]
@@ -200,14 +182,14 @@ class TurnController:
         return commands
 
     def _junction_step(
-        self, j: JunctionState, snap: Snapshot, traffic: JunctionTraffic, in_network: set[str]
+        self, j: JunctionState, snap: Snapshot, traffic: JunctionTraffic, in_network: dict[str, int]
     ) -> list[Command]:
         now = snap.time_s
         cmds: list[Command] = []
         present: set[str] = set()
         if j.released or j.held or j.committed:
             present = {snap.ids[i] for idx in traffic.on_lanes.values() for i in idx} | {
-                snap.ids[i] for i in (*traffic.inside, *traffic.in_transit)
+                snap.ids[i] for i in (*traffic.inside, *traffic.in_transit, *traffic.leaving)
             }
         # 0. vehicles let go upstream into a too-short approach: released here on arrival
         for v, link in self.chain.arrivals(j, snap, traffic, present, in_network):
@@ -231,7 +213,7 @@ class TurnController:
         return cmds
 
     def _forget_gone(
-        self, j: JunctionState, present: set[str], in_network: set[str], now: float
+        self, j: JunctionState, present: set[str], in_network: dict[str, int], now: float
     ) -> list[Command]:
         """1. Released vehicles that left the junction get SUMO's own checks back (unless
         let go at the next junction too); held ones that vanished are forgotten."""
@@ -349,7 +331,7 @@ class TurnController:
             pending.sort(
                 key=lambda v: not gridlock.leaves(candidates[v].lane, candidates[v].exit_lane)
             )
-        walk = ReleasePass(j, snap, on_lanes, self.concurrent)
+        walk = ReleasePass(j, snap, on_lanes, self.concurrent, where=self._rears(j, snap))
         for v in pending:
             c = candidates[v]
             if c.exit_lane in self.box.filling:
@@ -358,7 +340,7 @@ class TurnController:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
                 # slows down to open the gap; it is never held; a major road yields only to
                 # vehicles let onto the junction
-                must_yield = model.conflicts_with_any(c.link, j.busy(c.lane)) or (
+                must_yield = j.blocked(c.link, walk.occupancy(c.lane)) or (
                     c.lane not in model.major_lanes
                     and model.conflicts_with_any(c.link, walk.held_ahead)
                 )
@@ -377,6 +359,20 @@ class TurnController:
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))
         return cmds
+
+    def _rears(self, j: JunctionState, snap: Snapshot) -> dict[str, tuple[float, float]]:
+        """Released vehicles at ``j`` -> (how far along their path their rear is, their
+        length) [m]."""
+        if not j.released or not j.model.path_length_m:
+            return {}
+        where, model, out = self._where, j.model, {}
+        for v, link in j.released.items():
+            i = where.get(v)
+            if i is not None and link is not None:
+                length = snap.length_of(i)
+                rear = model.rear_progress_m(link, snap.lane[i], float(snap.lane_pos_m[i]), length)
+                out[v] = (rear, length)
+        return out
 
     def _watchdog(
         self, j: JunctionState, walk: ReleasePass, pending: list[Candidate], now: float

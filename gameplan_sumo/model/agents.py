@@ -12,7 +12,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from .network import JunctionModel, Lane, internal_lane_junction
-from .snapshot import Snapshot
+from .snapshot import DEFAULT_LENGTH_M, Snapshot
 
 
 @dataclass
@@ -28,6 +28,9 @@ class JunctionTraffic:
     inside: list[int] = field(default_factory=list)
     #: Vehicles crossing the node between a feeder and a short approach (on their way here).
     in_transit: list[int] = field(default_factory=list)
+    #: Vehicles whose front is on an exit lane but whose rear is still in the box (at
+    #: junctions whose paths through the box are known).
+    leaving: list[int] = field(default_factory=list)
 
 
 class ActiveAgentIndex:
@@ -51,6 +54,13 @@ class ActiveAgentIndex:
         #: feeder lane -> the edge of the short approach it feeds: only vehicles heading
         #: there approach the junction
         self._feeds_edge: dict[str, str] = {}
+        #: exit lane of a movement -> the junctions it leaves (where a vehicle's rear may
+        #: still be in the box), for junctions whose paths are known
+        self._exits: dict[str, tuple[str, ...]] = {}
+        for j in junctions:
+            if j.path_length_m:
+                for lane in sorted({link.to_lane for link in j.links}):
+                    self._exits[lane] = (*self._exits.get(lane, ()), j.id)
         for j in junctions:
             for f in j.feeders:
                 if f.lane in self.lanes:
@@ -80,8 +90,14 @@ class ActiveAgentIndex:
     def _traffic(self, snapshot: Snapshot) -> dict[str, JunctionTraffic]:
         busy: dict[str, JunctionTraffic] = {}
         pos, lanes, junctions = snapshot.lane_pos_m, self.lanes, self._junctions
-        feeds, nxt = self._feeds_edge, snapshot.next_edge
+        feeds, nxt, exits = self._feeds_edge, snapshot.next_edge, self._exits
+        lengths = snapshot.length_m if len(snapshot.length_m) else None
         for i, lane in enumerate(snapshot.lane):
+            left = exits.get(lane) if exits else None
+            if left is not None and pos[i] < (DEFAULT_LENGTH_M if lengths is None else lengths[i]):
+                for jid in left:
+                    t = busy.get(jid) or busy.setdefault(jid, JunctionTraffic())
+                    t.leaving.append(i)
             hit = lanes.get(lane)
             if hit is not None and nxt and lane in feeds and nxt[i] != feeds[lane]:
                 hit = None  # on a feeder, but not heading for the short approach it feeds

@@ -7,6 +7,7 @@ so that the controller, the deadlock detector and the profiles never touch sumol
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -107,6 +108,15 @@ class JunctionModel:
     major_lanes: frozenset[str] = frozenset()
     #: Lanes before the flowing and major lanes, watched for traffic on its way.
     upstream: tuple[Upstream, ...] = ()
+    #: The internal lanes of each movement's path through the box: (internal lane, link
+    #: index, distance of its start from the path's start [m]); empty when not known.
+    path_offsets: tuple[tuple[str, int, float], ...] = ()
+    #: (link index, length of its path through the box [m]).
+    path_length_m: tuple[tuple[int, float], ...] = ()
+    #: (a, b, distance along a's path [m]) for paths that cross: a vehicle on movement a
+    #: whose rear has passed it no longer blocks movement b (the crossing, plus a margin).
+    #: Other conflicting pairs (merges): until its front has left the box.
+    clear_after_m: tuple[tuple[int, int, float], ...] = ()
 
     def link_for(self, lane: str, next_edge: str) -> Link | None:
         """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its
@@ -165,6 +175,42 @@ class JunctionModel:
         """Do links ``a`` and ``b`` conflict (cross or merge)? A link never conflicts with itself
         here: two vehicles on one movement follow each other."""
         return (a, b) in self.foes
+
+    def rear_progress_m(self, link: int, lane: str, lane_pos_m: float, length_m: float) -> float:
+        """How far along movement ``link``'s path through the box the rear of a vehicle on
+        ``lane`` at ``lane_pos_m`` is [m]; ``-inf`` when not known (not on its path yet, or
+        no geometry): then it blocks every conflicting movement."""
+        on_path = self._path_lanes.get(lane)
+        if on_path is not None and on_path[0] == link:
+            return on_path[1] + lane_pos_m - length_m
+        total = self._path_length.get(link)
+        if total is not None and lane == self._links_by_index[link].to_lane:
+            return total + lane_pos_m - length_m
+        return -math.inf
+
+    def blocks(self, a: int, b: int, rear_progress_m: float, length_m: float) -> bool:
+        """Does a vehicle of ``length_m`` [m] on movement ``a`` whose rear is
+        ``rear_progress_m`` along its path still block movement ``b``? Where the paths cross:
+        until its rear has passed the crossing; otherwise (a merge, or no geometry): until its
+        front has left the box."""
+        if (a, b) not in self.foes:
+            return False
+        clear = self._clear.get((a, b))
+        if clear is not None:
+            return rear_progress_m < clear
+        return rear_progress_m + length_m < self._path_length.get(a, math.inf)
+
+    @functools.cached_property
+    def _path_lanes(self) -> dict[str, tuple[int, float]]:
+        return {lane: (link, at) for lane, link, at in self.path_offsets}
+
+    @functools.cached_property
+    def _path_length(self) -> dict[int, float]:
+        return dict(self.path_length_m)
+
+    @functools.cached_property
+    def _clear(self) -> dict[tuple[int, int], float]:
+        return {(a, b): at for a, b, at in self.clear_after_m}
 
     def conflicts_with_any(self, link: int | None, others: Iterable[int | None]) -> bool:
         """Does movement ``link`` conflict with any of ``others``? An unknown movement (None),

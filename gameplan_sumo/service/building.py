@@ -11,7 +11,7 @@ from ..behavior import BehaviorConfig, ProfileContext, available_profiles, conte
 from ..control import ControlConfig, StrategyContext, available_strategies, strategy_factory
 from ..control.events import TurnOrderControl
 from ..model.errors import ScenarioError
-from ..model.network import JunctionModel, Link, NetworkModel
+from ..model.network import Feeder, JunctionModel, Link, NetworkModel, Upstream
 from ..model.seeds import SeedPlan
 from .errors import ServiceError
 from .schema import JunctionSpec, Registration
@@ -44,6 +44,12 @@ def explicit_junction(spec: JunctionSpec, field: str) -> JunctionModel:
                 422, f"{field}.conflicts.{k}", f"({a}, {b}) is not a pair of distinct link indices"
             )
         foes |= {(a, b), (b, a)}
+    flowing = {lane.id for lane in spec.incoming_lanes if lane.flowing}
+    major = {lane.id for lane in spec.incoming_lanes if lane.major}
+    feeders = tuple(Feeder(**f.model_dump()) for f in spec.feeders)
+    # a feeder flows (is major) as the short lane it feeds does, as the network reader has it
+    flowing |= {f.lane for f in feeders if f.feeds in flowing}
+    major |= {f.lane for f in feeders if f.feeds in major}
     return JunctionModel(
         id=spec.id,
         node_type=spec.node_type,
@@ -52,7 +58,13 @@ def explicit_junction(spec: JunctionSpec, field: str) -> JunctionModel:
         outgoing_edges=tuple(spec.outgoing_edges),
         links=tuple(links),
         foes=frozenset(foes),
-        flowing_lanes=frozenset(lane.id for lane in spec.incoming_lanes if lane.flowing),
+        flowing_lanes=frozenset(flowing),
+        feeders=feeders,
+        major_lanes=frozenset(major),
+        upstream=tuple(Upstream(**u.model_dump()) for u in spec.upstream),
+        path_offsets=tuple((p.lane, p.link, p.offset_m) for p in spec.path_lanes),
+        path_length_m=tuple((int(k), length) for k, length in spec.path_length_m),
+        clear_after_m=tuple((c.a, c.b, c.clear_after_m) for c in spec.clearances),
     )
 
 

@@ -89,6 +89,57 @@ class LaneSpec(BaseModel):
     length_m: float = Field(gt=0, le=100_000)
     #: Traffic that yields by slowing, never stopped (a roundabout's ring, a main road).
     flowing: bool = False
+    #: The major road of a priority junction (flows under ``control.priority: flow``).
+    major: bool = False
+
+
+class FeederSpec(BaseModel):
+    """A lane before an incoming lane too short to stop on: holds go at its end."""
+
+    model_config = STRICT
+    lane: LaneId
+    #: The short incoming lane it leads onto.
+    feeds: LaneId
+    length_m: float = Field(gt=0, le=100_000)
+    #: Distance from its end to the junction's stop line [m].
+    beyond_m: float = Field(ge=0, le=100_000)
+    #: The node between it and the short lane.
+    via_node: OptionalId = ""
+
+
+class UpstreamSpec(BaseModel):
+    """A lane before a flowing or major lane, watched for traffic on its way there."""
+
+    model_config = STRICT
+    lane: Id
+    #: The incoming lane it leads to.
+    toward: LaneId
+    #: The edge a vehicle on it takes next on its way there.
+    next_edge: Id
+    #: Its length [m] (0 for an internal lane).
+    length_m: float = Field(ge=0, le=100_000)
+    #: Distance from its end to the stop line [m].
+    beyond_m: float = Field(ge=0, le=100_000)
+
+
+class PathLaneSpec(BaseModel):
+    """An internal lane of a movement's path through the box."""
+
+    model_config = STRICT
+    lane: Id
+    link: int = Field(ge=0, le=100_000)
+    #: Distance of its start from the start of the path [m].
+    offset_m: float = Field(ge=0, le=100_000)
+
+
+class ClearanceSpec(BaseModel):
+    """Two crossing movements: a vehicle on ``a`` whose rear is ``clear_after_m`` along its
+    path no longer blocks ``b``."""
+
+    model_config = STRICT
+    a: int = Field(ge=0, le=100_000)
+    b: int = Field(ge=0, le=100_000)
+    clear_after_m: float = Field(ge=0, le=100_000)
 
 
 class LinkSpec(BaseModel):
@@ -118,6 +169,14 @@ class JunctionSpec(BaseModel):
     conflicts: list[Annotated[list[int], Field(min_length=2, max_length=2)]] = Field(
         default=[], max_length=100_000
     )
+    feeders: list[FeederSpec] = Field(default=[], max_length=1024)
+    upstream: list[UpstreamSpec] = Field(default=[], max_length=10_000)
+    #: The internal lanes of each movement's path, and each path's length [m] by link index.
+    path_lanes: list[PathLaneSpec] = Field(default=[], max_length=20_000)
+    path_length_m: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
+        default=[], max_length=4096
+    )
+    clearances: list[ClearanceSpec] = Field(default=[], max_length=100_000)
 
 
 class Registration(BaseModel):

@@ -103,10 +103,22 @@ def junction_to_json(j: JunctionModel) -> dict:
         "id": j.id,
         "node_type": j.node_type,
         "incoming_lanes": [
-            {"id": lane, "length_m": length, "flowing": lane in j.flowing_lanes}
+            {
+                "id": lane,
+                "length_m": length,
+                "flowing": lane in j.flowing_lanes,
+                "major": lane in j.major_lanes,
+            }
             for lane, length in zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True)
         ],
         "outgoing_edges": list(j.outgoing_edges),
         "links": [dataclasses.asdict(link) for link in j.links],
         "conflicts": sorted([a, b] for a, b in j.foes if a < b),
+        "feeders": [dataclasses.asdict(f) for f in j.feeders],
+        "upstream": [dataclasses.asdict(u) for u in j.upstream],
+        "path_lanes": [
+            {"lane": lane, "link": link, "offset_m": at} for lane, link, at in j.path_offsets
+        ],
+        "path_length_m": [[link, length] for link, length in j.path_length_m],
+        "clearances": [{"a": a, "b": b, "clear_after_m": at} for a, b, at in j.clear_after_m],
     }

@@ -18,6 +18,7 @@ from ..model.network import (
     NetworkModel,
     Upstream,
 )
+from .junction_geometry import with_clearances
 
 
 def _is_flowing(edge, node, ring_edges: set[str]) -> bool:
@@ -219,6 +220,7 @@ def load_network_model(path: Path, junction_ids: list[str] | str = "auto") -> Ne
     both, as SUMO's randomTrips does."""
     net = read_sumo_net(path)
     junctions, skipped = _select(net, path, junction_ids)
+    junctions = with_clearances(path, junctions)
     edges = [e for e in net.getEdges() if e.getFunction() == "" and e.allows(VEHICLE_CLASS)]
     ids = {e.getID() for e in edges}
     successors: dict[str, set[str]] = {e.getID(): set() for e in edges}
