@@ -3,7 +3,8 @@ demand and drivers), one table with intervals and paired tests against a baselin
 
 Built on the sweep machinery: an in-memory sweep over strategies x seeds, run with
 :func:`~gameplan_sumo.study.sweep.run_sweep` (so ``resume`` works), estimated with
-:mod:`gameplan_sumo.study.tables`. Writes ``compare.md``, ``compare.csv`` and ``compare.png``.
+:mod:`gameplan_sumo.study.tables`. Writes ``compare.md``, ``compare.csv``, ``compare.png`` and
+the per-junction differences ``compare_junctions.csv`` (:mod:`~gameplan_sumo.study.junction_diff`).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from ..config.yaml_strict import load_yaml_value
 from ..model.errors import ScenarioError
 from ..run.files import write_atomic, write_text
 from .compare_figure import plot_compare
+from .junction_diff import junction_differences, junction_markdown, junction_runs
 from .pool import ExecutorFactory
 from .sweep import check_runs, content_key, run_sweep
 from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, comparisons, summary_long
@@ -31,6 +33,8 @@ from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, comparisons, summary_lo
 DEFAULT_STRATEGIES = ("sumo", "gameplan")
 #: Seeds 1..N by default: the crossing's compare takes about a minute on 2 cores.
 DEFAULT_SEEDS = 5
+#: The per-junction table beside ``compare.csv``.
+JUNCTION_TABLE = "compare_junctions.csv"
 #: The figures of the table, in this order (those a scenario has no value for are left out).
 COMPARE_METRICS = (
     "collisions_per_1000_veh",
@@ -174,7 +178,8 @@ def comparison_table(runs: pd.DataFrame, baseline: str, strategies: Sequence[str
 def write_comparison(
     runs: pd.DataFrame, out_dir: Path, baseline: str, strategies: Sequence[str]
 ) -> Comparison:
-    """The table, Markdown and figure of ``runs``, whose arms are ``strategies``."""
+    """The table, Markdown and figure of ``runs``, whose arms are ``strategies``, and the
+    per-junction table of the run folders in ``out_dir/runs/``."""
     result = Comparison(pd.DataFrame(), "", runs)
     runs = as_arms(runs)
     table = result.table = comparison_table(runs, baseline, strategies)
@@ -191,6 +196,10 @@ def write_comparison(
         return result
     result.markdown = comparison_markdown(table, done, baseline, strategies)
     out_dir.mkdir(parents=True, exist_ok=True)
+    junctions = junction_differences(junction_runs(done, out_dir / "runs"), baseline, strategies)
+    if not junctions.empty:
+        section = junction_markdown(junctions, baseline, strategies)
+        result.markdown += "\n" + section if section else ""
     result.files.append(write_text(out_dir / "compare.md", result.markdown))
     result.files.append(
         write_atomic(out_dir / "compare.csv", lambda p: table.to_csv(p, index=False))
@@ -198,6 +207,10 @@ def write_comparison(
     figure = plot_compare(table, strategies, out_dir / "compare.png")
     if figure is not None:
         result.files.append(figure)
+    if not junctions.empty:
+        result.files.append(
+            write_atomic(out_dir / JUNCTION_TABLE, lambda p: junctions.to_csv(p, index=False))
+        )
     return result
 
 

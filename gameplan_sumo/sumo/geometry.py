@@ -46,3 +46,30 @@ def read_geometry(net_file: Path) -> NetworkGeometry:
         if n.getType() != "internal"
     }
     return NetworkGeometry(edges, junctions)
+
+
+@dataclass(frozen=True)
+class Approaches:
+    """A junction's node type and incoming normal edges."""
+
+    node_type: str
+    #: (edge id, length [m], speed limit [m/s]) of each incoming normal edge.
+    edges: tuple[tuple[str, float, float], ...]
+
+
+def read_approaches(net_file: Path) -> dict[str, Approaches]:
+    """Junction id -> its node type and incoming normal edges, for every non-internal node
+    of ``net_file``."""
+    net = sumolib.net.readNet(str(net_file), withInternal=False)
+    return {
+        n.getID(): Approaches(
+            str(n.getType()),
+            tuple(
+                (e.getID(), float(e.getLength()), float(e.getSpeed()))
+                for e in n.getIncoming()
+                if e.getFunction() != "internal"
+            ),
+        )
+        for n in net.getNodes()
+        if n.getType() != "internal"
+    }
