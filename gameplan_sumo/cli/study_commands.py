@@ -194,16 +194,25 @@ def report(folder: Path) -> None:
     default="mean_wait_s",
     show_default=True,
     help="A junction metric (collisions, conflicts, deadlocks, auctions, gridlocks, crossings, "
-    "throughput_veh_h, mean_wait_s: at the nodes) or a SUMO edge measure (timeLoss, "
-    "waitingTime, density, occupancy, speed, speedRelative, entered, traveltime: on the edges).",
+    "throughput_veh_h, mean_wait_s, approach_delay_s, approach_time_s: at the nodes) or a SUMO "
+    "edge measure (timeLoss, waitingTime, density, occupancy, speed, speedRelative, entered, "
+    "traveltime: on the edges).",
 )
 @click.option(
-    "--out", type=click.Path(dir_okay=False, path_type=Path), help="PNG [RUN_DIR/map_METRIC.png]."
+    "--against",
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    help="A baseline run folder of the same network: map RUN_DIR's METRIC minus its.",
 )
-def map_command(run_dir: Path, metric: str, out: Path | None) -> None:
-    """A map of one run's network, coloured by METRIC (a PNG)."""
+@click.option(
+    "--out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="PNG [RUN_DIR/map_METRIC.png, with --against RUN_DIR/map_METRIC_minus_<folder>.png].",
+)
+def map_command(run_dir: Path, metric: str, against: Path | None, out: Path | None) -> None:
+    """A map of one run's network, coloured by METRIC (a PNG); with --against, by the
+    difference RUN_DIR - AGAINST on a diverging scale centred at 0."""
     try:
-        click.echo(str(draw_network_map(run_dir, metric, out)))
+        click.echo(str(draw_network_map(run_dir, metric, out, against)))
     except ScenarioError as exc:
         fail(str(exc))
 
