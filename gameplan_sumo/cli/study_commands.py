@@ -95,7 +95,7 @@ def compare(
     """Run SCENARIO under each strategy (and --signals value) on the same seeds; print one
     table (collisions, conflicts, deadlocks, delay, arrivals, throughput, defections,
     welfare) with 95 % intervals and paired tests against the baseline; write compare.md,
-    compare.csv and compare.png."""
+    compare.csv, compare.png and compare_junctions.csv (per junction, arm - baseline)."""
     names = [s.strip() for s in strategies.split(",") if s.strip()]
     signal_values = [s.strip() for s in (signals or "").split(",") if s.strip()]
     scn = load(scenario, overrides)
