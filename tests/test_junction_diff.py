@@ -11,9 +11,12 @@ from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
 from gameplan_sumo.study.approaches import approach_table
-from gameplan_sumo.study.junction_diff import DIFFERENCES
-
-pytestmark = pytest.mark.sumo
+from gameplan_sumo.study.junction_diff import (
+    DIFFERENCES,
+    MEASURES,
+    junction_differences,
+    junction_markdown,
+)
 
 
 @pytest.fixture(scope="module")
@@ -27,6 +30,7 @@ def city_compare(tmp_path_factory):
     return out, {arm: out / "runs" / runs.at[arm, "key"] for arm in ("sumo", "gameplan")}
 
 
+@pytest.mark.sumo
 def test_compare_writes_one_row_per_junction_with_arm_minus_baseline(city_compare):
     out, folders = city_compare
     table = pd.read_csv(out / "compare_junctions.csv")
@@ -47,6 +51,7 @@ def test_compare_writes_one_row_per_junction_with_arm_minus_baseline(city_compar
     assert "## By junction: gameplan against sumo" in md and "Where gameplan gains most" in md
 
 
+@pytest.mark.sumo
 def test_approach_delay_includes_the_time_a_controller_held_vehicles(city_compare):
     """SUMO leaves a scheduled stop (a controller's hold) out of edgeData's waitingTime and
     timeLoss, but not out of sampledSeconds, which the approach delay is made of."""
@@ -59,6 +64,7 @@ def test_approach_delay_includes_the_time_a_controller_held_vehicles(city_compar
     assert delay >= held, "every held second is a second on a junction's incoming edge"
 
 
+@pytest.mark.sumo
 def test_map_against_a_baseline_run_draws_the_difference(city_compare):
     _, folders = city_compare
     run, base = str(folders["gameplan"]), str(folders["sumo"])
@@ -70,3 +76,29 @@ def test_map_against_a_baseline_run_draws_the_difference(city_compare):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = CliRunner().invoke(main, ["map", run, "--against", base, "--metric", "mean_wait_s"])
     assert bad.exit_code == 2 and "try approach_delay_s" in bad.output
+
+
+def test_arms_whose_networks_or_runs_differ_keep_every_junction():
+    """Signals removed in one arm: its node type is shown beside the baseline's; a junction
+    an arm lacks (or a run that is missing) gives NaN and a seed count, not an error."""
+    rows = []
+    for arm, kind, how in (
+        ("sumo, signals keep", "traffic_light", "left to SUMO: signalized"),
+        ("gameplan, signals remove", "priority", "controlled: gameplan"),
+    ):
+        for seed, junction in ((1, "A"), (2, "A"), (1, "B")):
+            values = {m: float(seed) for m in MEASURES}
+            if arm.startswith("gameplan"):
+                values["approach_delay_s"] += 1.0
+            rows.append(dict(junction=junction, arm=arm, seed=seed, control=how, **values))
+            rows[-1]["node_type"] = kind if junction == "A" else "priority"
+    rows = [r for r in rows if not (r["arm"].startswith("gameplan") and r["junction"] == "B")]
+    arms = ["sumo, signals keep", "gameplan, signals remove"]
+    table = junction_differences(pd.DataFrame(rows), arms[0], arms).set_index("junction")
+    assert table.at["A", "node_type"] == "traffic_light"
+    assert table.at["A", "gameplan, signals remove: node_type"] == "priority"
+    assert table.at["A", f"{arms[1]} - {arms[0]}: approach_delay_s"] == 1.0
+    assert table.at["B", f"{arms[1]}: seeds"] == 0
+    assert np.isnan(table.at["B", f"{arms[1]} - {arms[0]}: approach_delay_s"])
+    text = junction_markdown(table.reset_index(), arms[0], arms)
+    assert "loses most (1 of 1)" in text and "| A | traffic_light | controlled: gameplan |" in text
