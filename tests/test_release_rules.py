@@ -3,7 +3,10 @@ is not let go until it has changed lanes, and does not block anyone meanwhile.""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pytest
 
 from gameplan_sumo.control import ControlConfig
 from gameplan_sumo.control.rules import Candidate, OnItsLane, ReleasePass, objection
@@ -57,3 +60,50 @@ def test_a_vehicle_on_the_wrong_lane_is_held_on_its_movement_s_lane_and_waits_as
     assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["s"], "s does not wait for v"
     cmds = ctl.decide(make_snapshot(1, [("v", "W_1", 140.0, 2.0, "N")]))
     assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["v"], "on its lane: it goes"
+
+
+#: A crossing with its geometry: movement 0 (W->E) crosses movement 1 (S->N) 8 m into its
+#: 20 m path; movement 1 crosses movement 0 5 m into its own.
+BOX = JunctionModel(
+    "X",
+    "right_before_left",
+    ("W_0", "S_0"),
+    (150.0, 150.0),
+    ("E", "N"),
+    (
+        Link(0, "W_0", "E", "E_0", ":X_0_0", "s", "="),
+        Link(1, "S_0", "N", "N_0", ":X_1_0", "s", "="),
+    ),
+    foes=frozenset({(0, 1), (1, 0)}),
+    path_offsets=((":X_0_0", 0, 0.0), (":X_1_0", 1, 0.0)),
+    path_length_m=((0, 20.0), (1, 20.0)),
+    crossing_m=((0, 1, 8.0), (1, 0, 5.0)),
+)
+
+
+def _waiting_at_stop_line(into_box_m: float) -> float:
+    return Candidate("b", "S_0", 1, "N_0", to_stop_line_m=1.0).reach_s(into_box_m)
+
+
+def test_a_vehicle_in_the_box_blocks_a_crossing_until_its_rear_has_passed_it():
+    state = JunctionState(BOX)
+    rear = BOX.rear_progress_m(0, ":X_0_0", 9.0, 5.0)  # front 9 m in: rear 4 m
+    assert rear == 4.0
+    assert state.blocked(1, [(0, rear, 5.0, 0.0)]), "rear 4 m, crossing at 8 m (+2 m)"
+    assert not state.blocked(1, [(0, 10.5, 5.0, 0.0)]), "rear past the crossing and margin"
+    long_rear = BOX.rear_progress_m(0, "E_0", 3.0, 20.0)  # a 20 m truck, front 3 m out
+    assert state.blocked(1, [(0, long_rear, 20.0, 5.0)]), "its rear is still in the box"
+
+
+def test_a_vehicle_that_clears_the_crossing_in_time_does_not_block_a_start_from_standstill():
+    state = JunctionState(BOX)
+    # b from the stop line needs ~1.7 s to reach its crossing point (6 m at 4 m/s2)
+    assert _waiting_at_stop_line(5.0) == pytest.approx(1.732, abs=1e-3)
+    fast = (0, 1.0, 5.0, 15.0)  # 9 m to clear at 15 m/s: 0.6 s (+1 s margin) < 1.7 s
+    slow = (0, 1.0, 5.0, 10.0)  # 0.9 s + 1 s > 1.7 s
+    stopped = (0, 1.0, 5.0, 0.0)
+    reach = _waiting_at_stop_line
+    assert not state.blocked(1, [fast], reach, margin_s=1.0)
+    assert state.blocked(1, [slow], reach, margin_s=1.0)
+    assert state.blocked(1, [stopped], reach, margin_s=1.0)
+    assert state.blocked(1, [(0, -math.inf, 5.0, 15.0)], reach, margin_s=1.0), "not in the box"

@@ -121,6 +121,7 @@ def check_values(s: Scenario) -> None:
     need(0 < c.yield_speed_factor <= 1, "control.yield_speed_factor", "must be in (0, 1]")
     need(c.min_yield_speed_m_s >= 0, "control.min_yield_speed_m_s", "must be >= 0")
     need(c.merge_gap_s >= 0, "control.merge_gap_s", "must be >= 0")
+    need(c.clearance_margin_s >= 0, "control.clearance_margin_s", "must be >= 0")
     need(c.exit_room_m >= 0, "control.exit_room_m", "must be >= 0 (0: no don't-block-the-box)")
     need(c.exit_slow_m_s >= 0, "control.exit_slow_m_s", "must be >= 0")
     need(c.gridlock_clear_s >= 0, "control.gridlock_clear_s", "must be >= 0 (0: no gridlock guard)")

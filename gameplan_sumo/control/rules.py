@@ -10,6 +10,7 @@ and one entry in :func:`default_rules`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -19,7 +20,11 @@ from .box import BoxGuard
 from .chain import ShortApproaches
 from .flowing import FlowingTraffic
 from .gridlock import GridlockPrevention
-from .state import JunctionState
+from .state import JunctionState, Occupant, Taken
+
+#: The hardest a released vehicle is assumed to accelerate, to bound how soon it can reach
+#: a crossing [m/s^2] (SUMO's default car: 2.6).
+MAX_ACCEL_M_S2 = 4.0
 
 
 @dataclass(frozen=True)
@@ -35,6 +40,15 @@ class Candidate:
     exit_lane: str
     #: Its lane serves its movement (False: it must still change lanes to take it).
     on_its_lane: bool = True
+    #: Its distance to the junction's stop line [m] and its speed [m/s].
+    to_stop_line_m: float = 0.0
+    speed_m_s: float = 0.0
+
+    def reach_s(self, into_box_m: float) -> float:
+        """The least time it needs to get ``into_box_m`` [m] past the stop line [s] (at
+        ``MAX_ACCEL_M_S2``, no speed limit: an early bound)."""
+        d, v = self.to_stop_line_m + into_box_m, self.speed_m_s
+        return (math.sqrt(v * v + 2.0 * MAX_ACCEL_M_S2 * max(d, 0.0)) - v) / MAX_ACCEL_M_S2
 
 
 @dataclass
@@ -51,11 +65,14 @@ class ReleasePass:
     ahead: list[int | None] = field(default_factory=list)
     #: ...of those, the held (not flowing) ones: flowing traffic yields to them.
     held_ahead: list[int | None] = field(default_factory=list)
-    #: Released vehicle -> (how far along its movement's path its rear is, its length) [m]
-    #: (those on the junction or leaving it; the others count as not on it yet).
-    where: dict[str, tuple[float, float]] = field(default_factory=dict)
+    #: Released vehicle -> where it is (those on the junction or leaving it; the others
+    #: count as not on it yet).
+    where: dict[str, Occupant] = field(default_factory=dict)
+    #: A vehicle in the box lets a crossing movement go if it clears the crossing this long
+    #: before the other can reach it [s].
+    margin_s: float = 1.0
 
-    def occupancy(self, lane: str) -> list[tuple[int | None, float, float]]:
+    def occupancy(self, lane: str) -> list[Taken]:
         """Movements taken on the junction, as seen by an agent on ``lane``."""
         return self.state.occupancy(self.where, lane)
 
@@ -125,9 +142,8 @@ class ClearJunction:
         taken = p.occupancy(c.lane)
         if not p.concurrent:
             return not taken and not p.ahead
-        return not p.state.blocked(c.link, taken) and not p.model.conflicts_with_any(
-            c.link, p.ahead
-        )
+        blocked = p.state.blocked(c.link, taken, c.reach_s, p.margin_s)
+        return not blocked and not p.model.conflicts_with_any(c.link, p.ahead)
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,9 @@ class ControlConfig:
     stop_before_end_m: float = 1.0
     #: Release the first waiting agent when nothing moved at a junction for this long [s].
     watchdog_s: float = 20.0
+    #: A vehicle still in the box lets a crossing movement go when, at its speed, it will
+    #: have cleared the crossing this long before the other vehicle can reach it [s].
+    clearance_margin_s: float = 1.0
     #: Flowing traffic (ring, main road) that must yield slows to this share of its speed...
     yield_speed_factor: float = 0.5
     #: ...but not below this [m/s].

@@ -7,13 +7,19 @@ bookkeeping of a release is written once.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..model.network import JunctionModel
 from .auction import AuctionResult
 
-#: (rear along the path, length) of a vehicle not on the junction yet: it blocks every foe.
-_NOT_ON_IT = (-math.inf, 0.0)
+#: Where a released vehicle is: (how far along its movement's path its rear is [m], its
+#: length [m], its speed [m/s]).
+Occupant = tuple[float, float, float]
+#: A movement taken at a junction, and where its vehicle is.
+Taken = tuple[int | None, float, float, float]
+#: A vehicle not on the junction yet: it blocks every foe.
+_NOT_ON_IT: Occupant = (-math.inf, 0.0, 0.0)
 
 
 @dataclass
@@ -80,24 +86,41 @@ class JunctionState:
                 busy += links
         return busy
 
-    def occupancy(
-        self, where: dict[str, tuple[float, float]], lane: str = ""
-    ) -> list[tuple[int | None, float, float]]:
-        """Like :meth:`busy`, each movement with how far along its path the vehicle's rear
-        is and its length [m] (``where``; not on the junction yet where unknown)."""
+    def occupancy(self, where: dict[str, Occupant], lane: str = "") -> list[Taken]:
+        """Like :meth:`busy`, each movement with where its vehicle is (``where``; not on the
+        junction yet where unknown)."""
         out = [(link, *where.get(v, _NOT_ON_IT)) for v, link in self.released.items()]
         for links, _, onto in self.committed.values():
             if onto != lane:
                 out += [(link, *_NOT_ON_IT) for link in links]
         return out
 
-    def blocked(self, link: int | None, occupancy: list[tuple[int | None, float, float]]) -> bool:
+    def blocked(
+        self,
+        link: int | None,
+        occupancy: list[Taken],
+        reach_s: Callable[[float], float] | None = None,
+        margin_s: float = 0.0,
+    ) -> bool:
         """Is movement ``link`` blocked by a vehicle of ``occupancy`` (an unknown movement,
-        on either side, by every one)?"""
+        on either side, by every one)? With ``reach_s`` (the time [s] the vehicle that would
+        take ``link`` needs to get that far [m] into its path), a vehicle in the box does
+        not block a crossing it will have cleared at its speed ``margin_s`` before that."""
         if link is None:
             return bool(occupancy)
-        blocks = self.model.blocks
-        return any(a is None or blocks(a, link, rear, length) for a, rear, length in occupancy)
+        model = self.model
+        for a, rear, length, speed in occupancy:
+            if a is None:
+                return True
+            if not model.blocks(a, link, rear, length):
+                continue
+            if reach_s is not None and rear > -math.inf:
+                at, clear = model.crossing_at_m(link, a), model.clear_after_m(a, link)
+                clears_s = math.inf if clear is None else (clear - rear) / max(speed, 0.1)
+                if at is not None and clears_s + margin_s < reach_s(at):
+                    continue  # it will be past the crossing before the other gets there
+            return True
+        return False
 
     def waiting(self) -> list[str]:
         """The turn order's vehicles that have not gone yet (first to go first)."""

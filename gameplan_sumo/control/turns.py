@@ -51,7 +51,7 @@ from .gridlock import GridlockPrevention
 from .network import ControlledNetwork, with_priority
 from .rules import Candidate, ReleasePass, default_rules, objection
 from .settings import ControlConfig
-from .state import JunctionState
+from .state import JunctionState, Occupant
 
 
 class TurnController:
@@ -326,12 +326,23 @@ class TurnController:
                 candidates[v] = Candidate(v, lane, None, "")
                 continue
             on_its_lane = move.from_lane == lane or model.fed_by(lane) is not None
-            candidates[v] = Candidate(v, lane, move.index, move.to_lane, on_its_lane)
+            i = leads[v]
+            to_stop = self.network.stop_line_m[lane] - float(snap.lane_pos_m[i])
+            candidates[v] = Candidate(
+                v, lane, move.index, move.to_lane, on_its_lane, to_stop, float(snap.speed_m_s[i])
+            )
         if gridlock.dissolving:  # its exits go first
             pending.sort(
                 key=lambda v: not gridlock.leaves(candidates[v].lane, candidates[v].exit_lane)
             )
-        walk = ReleasePass(j, snap, on_lanes, self.concurrent, where=self._rears(j, snap))
+        walk = ReleasePass(
+            j,
+            snap,
+            on_lanes,
+            self.concurrent,
+            where=self._rears(j, snap),
+            margin_s=self.settings.clearance_margin_s,
+        )
         for v in pending:
             c = candidates[v]
             if c.exit_lane in self.box.filling:
@@ -360,18 +371,24 @@ class TurnController:
             cmds.append(SetSpeed(v, -1.0))
         return cmds
 
-    def _rears(self, j: JunctionState, snap: Snapshot) -> dict[str, tuple[float, float]]:
+    def _rears(self, j: JunctionState, snap: Snapshot) -> dict[str, Occupant]:
         """Released vehicles at ``j`` -> (how far along their path their rear is, their
-        length) [m]."""
+        length) [m], their speed [m/s]."""
         if not j.released or not j.model.path_length_m:
             return {}
         where, model, out = self._where, j.model, {}
-        for v, link in j.released.items():
+        for v, link in list(j.released.items()):
             i = where.get(v)
-            if i is not None and link is not None:
+            if i is None:
+                continue
+            taken = model.path_link(snap.lane[i])
+            if taken is not None and taken != link:
+                # it changed lanes after its release: it blocks what it really crosses
+                link = j.released[v] = taken
+            if link is not None:
                 length = snap.length_of(i)
                 rear = model.rear_progress_m(link, snap.lane[i], float(snap.lane_pos_m[i]), length)
-                out[v] = (rear, length)
+                out[v] = (rear, length, float(snap.speed_m_s[i]))
         return out
 
     def _watchdog(

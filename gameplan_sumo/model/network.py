@@ -80,6 +80,10 @@ class Upstream:
     beyond_m: float
 
 
+#: A crossing path is clear this far behind the crossing point [m] (half a car's width and
+#: a safety margin).
+CLEAR_MARGIN_M = 2.0
+
 #: How far upstream of a flowing lane's stop line traffic is watched for gaps [m]
 #: (3 s at 130 km/h).
 UPSTREAM_LOOK_M = 110.0
@@ -113,10 +117,10 @@ class JunctionModel:
     path_offsets: tuple[tuple[str, int, float], ...] = ()
     #: (link index, length of its path through the box [m]).
     path_length_m: tuple[tuple[int, float], ...] = ()
-    #: (a, b, distance along a's path [m]) for paths that cross: a vehicle on movement a
-    #: whose rear has passed it no longer blocks movement b (the crossing, plus a margin).
+    #: (a, b, distance along a's path [m]) for paths that cross: where a crosses b. A vehicle
+    #: on movement a whose rear is ``CLEAR_MARGIN_M`` past it no longer blocks movement b.
     #: Other conflicting pairs (merges): until its front has left the box.
-    clear_after_m: tuple[tuple[int, int, float], ...] = ()
+    crossing_m: tuple[tuple[int, int, float], ...] = ()
 
     def link_for(self, lane: str, next_edge: str) -> Link | None:
         """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its
@@ -188,6 +192,11 @@ class JunctionModel:
             return total + lane_pos_m - length_m
         return -math.inf
 
+    def path_link(self, lane: str) -> int | None:
+        """The movement whose path through the box ``lane`` (an internal lane) is on."""
+        hit = self._path_lanes.get(lane)
+        return hit[0] if hit else None
+
     def blocks(self, a: int, b: int, rear_progress_m: float, length_m: float) -> bool:
         """Does a vehicle of ``length_m`` [m] on movement ``a`` whose rear is
         ``rear_progress_m`` along its path still block movement ``b``? Where the paths cross:
@@ -195,10 +204,21 @@ class JunctionModel:
         front has left the box."""
         if (a, b) not in self.foes:
             return False
-        clear = self._clear.get((a, b))
+        clear = self.clear_after_m(a, b)
         if clear is not None:
             return rear_progress_m < clear
         return rear_progress_m + length_m < self._path_length.get(a, math.inf)
+
+    def crossing_at_m(self, a: int, b: int) -> float | None:
+        """How far along movement ``a``'s path it crosses ``b``'s [m] (None: they do not
+        cross, e.g. they merge, or no geometry)."""
+        return self._crossing.get((a, b))
+
+    def clear_after_m(self, a: int, b: int) -> float | None:
+        """How far along ``a``'s path a vehicle's rear must be to no longer block ``b`` [m]
+        (None: they do not cross)."""
+        at = self._crossing.get((a, b))
+        return None if at is None else min(self._path_length.get(a, math.inf), at + CLEAR_MARGIN_M)
 
     @functools.cached_property
     def _path_lanes(self) -> dict[str, tuple[int, float]]:
@@ -209,8 +229,8 @@ class JunctionModel:
         return dict(self.path_length_m)
 
     @functools.cached_property
-    def _clear(self) -> dict[tuple[int, int], float]:
-        return {(a, b): at for a, b, at in self.clear_after_m}
+    def _crossing(self) -> dict[tuple[int, int], float]:
+        return {(a, b): at for a, b, at in self.crossing_m}
 
     def conflicts_with_any(self, link: int | None, others: Iterable[int | None]) -> bool:
         """Does movement ``link`` conflict with any of ``others``? An unknown movement (None),

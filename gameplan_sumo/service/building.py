@@ -64,7 +64,7 @@ def explicit_junction(spec: JunctionSpec, field: str) -> JunctionModel:
         upstream=tuple(Upstream(**u.model_dump()) for u in spec.upstream),
         path_offsets=tuple((p.lane, p.link, p.offset_m) for p in spec.path_lanes),
         path_length_m=tuple((int(k), length) for k, length in spec.path_length_m),
-        clear_after_m=tuple((c.a, c.b, c.clear_after_m) for c in spec.clearances),
+        crossing_m=tuple((c.a, c.b, c.at_m) for c in spec.crossings),
     )
 
 

@@ -35,6 +35,7 @@ RANGES: dict[str, dict[str, float]] = {
     "yield_speed_factor": {"gt": 0, "le": 1},
     "min_yield_speed_m_s": {"ge": 0, "le": 100},
     "merge_gap_s": {"ge": 0, "le": 60},
+    "clearance_margin_s": {"ge": 0, "le": 60},
     "wallet_min": {"ge": 0, "le": 1e9},
     "wallet_max": {"ge": 0, "le": 1e9},
     "bid_share": {"gt": 0, "le": 1},
@@ -132,14 +133,13 @@ class PathLaneSpec(BaseModel):
     offset_m: float = Field(ge=0, le=100_000)
 
 
-class ClearanceSpec(BaseModel):
-    """Two crossing movements: a vehicle on ``a`` whose rear is ``clear_after_m`` along its
-    path no longer blocks ``b``."""
+class CrossingSpec(BaseModel):
+    """Two crossing movements: ``a``'s path crosses ``b``'s ``at_m`` from its start."""
 
     model_config = STRICT
     a: int = Field(ge=0, le=100_000)
     b: int = Field(ge=0, le=100_000)
-    clear_after_m: float = Field(ge=0, le=100_000)
+    at_m: float = Field(ge=0, le=100_000)
 
 
 class LinkSpec(BaseModel):
@@ -176,7 +176,7 @@ class JunctionSpec(BaseModel):
     path_length_m: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
         default=[], max_length=4096
     )
-    clearances: list[ClearanceSpec] = Field(default=[], max_length=100_000)
+    crossings: list[CrossingSpec] = Field(default=[], max_length=100_000)
 
 
 class Registration(BaseModel):

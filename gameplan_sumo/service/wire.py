@@ -120,5 +120,5 @@ def junction_to_json(j: JunctionModel) -> dict:
             {"lane": lane, "link": link, "offset_m": at} for lane, link, at in j.path_offsets
         ],
         "path_length_m": [[link, length] for link, length in j.path_length_m],
-        "clearances": [{"a": a, "b": b, "clear_after_m": at} for a, b, at in j.clear_after_m],
+        "crossings": [{"a": a, "b": b, "at_m": at} for a, b, at in j.crossing_m],
     }

@@ -1,7 +1,7 @@
 """Where movements cross inside a junction, from the internal lanes of a ``.net.xml``.
 
 A vehicle let onto a junction blocks a crossing movement until its rear has passed the point
-where the two paths cross (plus a margin for the other vehicle's width): a long vehicle whose
+where the two paths cross (plus ``CLEAR_MARGIN_M`` for the other vehicle's width): a long vehicle whose
 front is already out of the box may still block it. Two movements that merge meet at the end
 of the box: there a vehicle blocks until its front is out (the other then follows it). The internal lanes are read with a light XML pass (sumolib's
 ``withInternal`` reading changes what a node's incoming edges are).
@@ -18,9 +18,6 @@ import numpy as np
 
 from ..model.network import JunctionModel
 
-#: A crossing path is clear this far behind the crossing point [m] (half a car's width and
-#: a safety margin).
-CLEAR_MARGIN_M = 2.0
 #: Paths that first meet this close to the end of the box merge there [m].
 MERGE_END_M = 1.0
 Point = tuple[float, float]
@@ -103,11 +100,11 @@ def with_clearances(
             at = _first_crossing(shapes[a], shapes[b])
             if at is None or at > total[a] - MERGE_END_M:
                 continue  # they meet where they end (a merge): clear once a's front is out
-            clear.append((a, b, round(min(total[a], at + CLEAR_MARGIN_M), 2)))
+            clear.append((a, b, round(at, 2)))
         out[jid] = dataclasses.replace(
             j,
             path_offsets=tuple(offsets),
             path_length_m=tuple(lengths),
-            clear_after_m=tuple(clear),
+            crossing_m=tuple(clear),
         )
     return out
