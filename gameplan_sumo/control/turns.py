@@ -41,11 +41,11 @@ from ..model.commands import (
 )
 from ..model.network import JunctionModel, Lane
 from ..model.snapshot import Snapshot
-from .auction import run_auction
+from .auctioneer import Auctioneer
 from .bidding import Bidder
 from .box import BoxGuard
 from .chain import ShortApproaches
-from .events import AuctionHeld, ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
+from .events import ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
 from .flowing import FlowingTraffic
 from .gridlock import GridlockPrevention
 from .network import ControlledNetwork, with_priority
@@ -101,7 +101,8 @@ class TurnController:
         #: held vehicle -> (junction, movement) of its hold, to place a refused one.
         self._hold_of: dict[str, tuple[str, int | None]] = {}
         self._where: dict[str, int] = {}
-        self._next_auction = 0
+        #: Holds each junction's auctions and records them.
+        self.auctioneer = Auctioneer(bidder, strategy, concurrent, rng, self.events)
 
     # -- what drivers are told (the TurnOrderControl interface) ---------------------------
 
@@ -207,7 +208,7 @@ class TurnController:
         if agents != j.agents:
             j.agents = agents
             if agents:
-                self._auction(j, snap, leads, traffic.on_lanes, now)
+                self.auctioneer.hold(j, snap, leads, traffic.on_lanes)
         # 5. releases in turn order, slowing flowing traffic that must yield
         cmds += self._release(j, snap, leads, traffic.on_lanes, now)
         return cmds
@@ -269,39 +270,6 @@ class TurnController:
         )
         pos = own[stop_lane.id] - self.settings.stop_before_end_m
         return HoldAtStopLine(v, stop_lane.edge, stop_lane.index, max(0.0, pos))
-
-    def _auction(
-        self,
-        j: JunctionState,
-        snap: Snapshot,
-        leads: dict[str, int],
-        on_lanes: dict[str, list[int]],
-        now: float,
-    ) -> None:
-        agents = sorted(leads)
-        queued = {}
-        for idx in on_lanes.values():
-            lane_vehicles = sorted(idx, key=lambda i: -snap.lane_pos_m[i])
-            if snap.ids[lane_vehicles[0]] in leads:
-                queued[snap.ids[lane_vehicles[0]]] = [snap.ids[i] for i in lane_vehicles[1:]]
-        bids = self.bidder.bids(j.model.id, agents, queued, j.zone_entry_s, now)
-        j.result = run_auction(bids, self.rng)
-        j.auction_id = self._next_auction
-        self._next_auction += 1
-        self.events.auctions.append(
-            AuctionHeld(
-                auction_id=j.auction_id,
-                junction=j.model.id,
-                time_s=now,
-                strategy=self.strategy,
-                concurrent=self.concurrent,
-                order=j.result.order,
-                bids=tuple(j.result.bids.tolist()),
-                slot_quality=tuple(j.result.slot_quality.tolist()),
-                payments=tuple(j.result.payments.tolist()),
-                released_before=tuple(sorted(j.released)),
-            )
-        )
 
     def _release(
         self,
