@@ -29,3 +29,16 @@ def test_removing_every_signal_of_a_net_with_game_programs():
     converted = without_signals(net, "remove")
     assert converted != net and signalized_junctions(converted) == []
     assert len(read_sumo_net(converted).getNodes()) == len(read_sumo_net(net).getNodes())
+
+
+def test_removing_every_signal_of_a_net_netconvert_cannot_patch():
+    """fkk_in's signal 335525545 (17 programs, a pedestrian crossing) makes netconvert 1.28
+    die patching its node type even without the loaded programs: converted through plain XML."""
+    net = resolve_network("sumo:tools/game/fkk_in/ingolstadt.net.xml.gz")
+    assert signalized_junctions(net) == ["335525545", "gneJ21"]
+    converted = without_signals(net, "remove")
+    assert signalized_junctions(converted) == []
+    before, after = read_sumo_net(net), read_sumo_net(converted)
+    assert {n.getID() for n in after.getNodes()} == {n.getID() for n in before.getNodes()}
+    assert after.getNode("335525545").getType() == "priority"
+    assert len(after.getEdges()) == len(before.getEdges())

@@ -12,6 +12,7 @@ import hashlib
 import os
 import subprocess
 import tempfile
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from ..model.errors import ScenarioError
@@ -64,8 +65,8 @@ def without_signals(path: Path, signals: str | list[str], to_type: str = "priori
     patch = f"<nodes>\n{nodes}</nodes>\n"
     # netconvert 1.28 dies without a word on some loaded programs of a junction it no longer
     # signals (bs3d's game programs); with every signal removed, no loaded program is needed
-    every = set(ids) == set(present)
-    return _converted(path, " ".join([*ids, to_type]), [], patch, discard_on_failure=every)
+    every = (ids, to_type) if set(ids) == set(present) else None
+    return _converted(path, " ".join([*ids, to_type]), [], patch, all_removed=every)
 
 
 def _converted(
@@ -73,11 +74,12 @@ def _converted(
     what: str,
     options: list[str],
     node_patch: str | None,
-    discard_on_failure: bool = False,
+    all_removed: tuple[list[str], str] | None = None,
 ) -> Path:
     """``path`` rebuilt by netconvert with ``options`` (and a plain-XML node patch), cached
     under a hash of the file's content, ``what`` and the SUMO version; if it fails and
-    ``discard_on_failure``, once more discarding the loaded signal programs."""
+    ``all_removed`` (every signal's node ids and their new type), once more discarding the
+    loaded signal programs, and then through netconvert's plain-XML round trip."""
     digest = hashlib.sha256(Path(path).read_bytes())
     digest.update(" ".join([what, sumo_version()]).encode())
     target_dir = cache_dir() / "without-signals" / digest.hexdigest()[:16]
@@ -93,9 +95,13 @@ def _converted(
             patch.write_text(node_patch, encoding="utf-8")
             cmd += ["-n", str(patch)]
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if (proc.returncode != 0 or not out.exists()) and discard_on_failure:
+        if (proc.returncode != 0 or not out.exists()) and all_removed is not None:
             cmd.append("--tls.discard-loaded")
             proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+            if proc.returncode != 0 or not out.exists():
+                # and on fkk_in's signal 335525545 even so; netconvert's plain-XML round
+                # trip (the network as node, edge, connection and type files) converts it
+                proc = _via_plain_xml(path, *all_removed, Path(tmp), out)
         if proc.returncode != 0 or not out.exists():
             raise ScenarioError(f"signals: {netconvert_failure(proc)}")
         os.replace(out, target)
@@ -111,3 +117,30 @@ def netconvert_failure(proc: subprocess.CompletedProcess, lines: int = 3) -> str
         if said:
             return f"netconvert failed (exit code {returncode}): " + " | ".join(said[-lines:])
     return f"netconvert exited with code {returncode} and printed nothing"
+
+
+def _via_plain_xml(
+    path: Path, ids: list[str], to_type: str, tmp: Path, out: Path
+) -> subprocess.CompletedProcess:
+    """Convert ``path`` by writing it as plain XML, retyping the nodes ``ids`` there (and
+    dropping their signal ids), and building it again without any signal program."""
+    prefix = tmp / "plain"
+    netconvert = binary("netconvert")
+    cmd = [netconvert, "-s", str(path), "--plain-output-prefix", str(prefix)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    nod = Path(f"{prefix}.nod.xml")
+    if proc.returncode != 0 or not nod.exists():
+        return proc
+    tree = ET.parse(nod)
+    wanted = set(ids)
+    for node in tree.getroot().iter("node"):
+        if node.get("id") in wanted:
+            node.set("type", to_type)
+            node.attrib.pop("tl", None)
+            node.attrib.pop("tlType", None)
+            node.attrib.pop("tlLayout", None)
+    tree.write(nod, encoding="utf-8", xml_declaration=True)
+    cmd = [netconvert, "-n", str(nod), "-e", f"{prefix}.edg.xml", "-x", f"{prefix}.con.xml"]
+    if Path(f"{prefix}.typ.xml").exists():
+        cmd += ["-t", f"{prefix}.typ.xml"]
+    return subprocess.run([*cmd, "-o", str(out)], capture_output=True, text=True, check=False)
