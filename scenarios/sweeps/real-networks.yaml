@@ -2,8 +2,7 @@
 # ship in SUMO's wheel (scenarios/real/*.yaml: each game's own demand, drt's generated),
 # signals kept and removed, 10 seeds a cell, full compliance, 33 % aggressive drivers.
 # bs3d and kuehne run with signals removed only (bs3d's game signal never greens half its
-# links; kuehne has no unsignalized junction); fkk_in with signals kept only (netconvert 1.28
-# dies converting its signal 335525545, which has a pedestrian crossing and 17 programs).
+# links; kuehne has no unsignalized junction).
 #   gameplan-sumo sweep scenarios/sweeps/real-networks.yaml --workers 1 --out docs/results/real-networks
 #   gameplan-sumo report docs/results/real-networks
 schema_version: 1
@@ -16,6 +15,6 @@ blocks:
   - {name: kuehne, base: ../real/kuehne.yaml, axes: {signals: [remove]}}
   - {name: bs3d, base: ../real/bs3d.yaml, axes: {signals: [remove]}}
   - {name: fokr_bs, base: ../real/fokr_bs.yaml}
-  - {name: fkk_in, base: ../real/fkk_in.yaml, axes: {signals: [keep]}}
+  - {name: fkk_in, base: ../real/fkk_in.yaml}
   - {name: drt, base: ../real/drt.yaml}
   - {name: a10kw, base: ../real/a10kw.yaml}
