@@ -56,8 +56,10 @@ def net_of(run: Path) -> sumolib.net.Net:
 
 
 def controlled_collisions(run: Path) -> int:
+    """Collisions at the junctions the controller takes (under SUMO's rules: observes)."""
     j = pd.read_parquet(run / "junctions.parquet")
-    return int(j.loc[j["control"].str.startswith("controlled"), "collisions"].sum())
+    taken = j["control"].str.startswith(("controlled", "observed"))
+    return int(j.loc[taken, "collisions"].sum())
 
 
 def runs_table(out: Path) -> pd.DataFrame:
@@ -123,10 +125,11 @@ def junction_costs(out: Path, runs: pd.DataFrame, net_name: str, signals: str) -
             else pd.Series(dtype=float)
         )
         for jid, info in jt.iterrows():
-            if not str(info["control"]).startswith("controlled"):
+            control = str(info["control"])
+            if not control.startswith(("controlled", "left to SUMO: signalized")):
                 continue
             edges = [e.getID() for e in net.getNode(jid).getIncoming()]
-            row = {"junction": jid, "seed": seed, "crossings_gp": info["crossings"]}
+            row = {"junction": jid, "seed": seed, "signal": not control.startswith("controlled")}
             for s, d in delays.items():
                 part = d.reindex(edges).fillna(0)
                 row[f"loss_{s}"] = part["time_loss"].sum()
@@ -139,6 +142,7 @@ def junction_costs(out: Path, runs: pd.DataFrame, net_name: str, signals: str) -
     if not rows:
         return pd.DataFrame()
     table = pd.DataFrame(rows).groupby("junction").mean(numeric_only=True)
+    table["signal"] = table["signal"].astype(bool)
     table["extra_loss"] = table["loss_gameplan"] - table["loss_sumo"]
     return table.sort_values("extra_loss", ascending=False)
 
@@ -164,13 +168,15 @@ def diagnosis(out: Path, runs: pd.DataFrame, top: int) -> str:
             & (runs["param.strategy"] == "gameplan")
         ]
         net = net_of(out / "runs" / key["key"].iloc[0])
-        total = table["extra_loss"].sum()
+        ctl, sig = table[~table["signal"]], table[table["signal"]]
         lines += [
             f"### {net_name}, signals {signals}",
             "",
-            f"{len(table)} controlled junctions; approach time loss summed over them: "
-            f"sumo {table['loss_sumo'].sum():.0f} veh·s, gameplan {table['loss_gameplan'].sum():.0f}"
-            f" veh·s (difference {total:+.0f}). Costliest under gameplan:",
+            f"{len(ctl)} controlled junctions: approach time loss sumo "
+            f"{ctl['loss_sumo'].sum():.0f} veh·s, gameplan {ctl['loss_gameplan'].sum():.0f} veh·s; "
+            f"{len(sig)} signals kept: sumo {sig['loss_sumo'].sum():.0f}, gameplan "
+            f"{sig['loss_gameplan'].sum():.0f} (mean over seeds). Costliest under gameplan "
+            "(signal: a kept signal, left to SUMO):",
             "",
             "| junction | type | Δ loss [veh·s] | loss sumo / gp | wait sumo / gp | entered sumo / gp"
             " | gp mean wait [s] | gp forced / deadlocks | approaches (id, m, lanes, links) | short < 30 m | signal next |",
@@ -179,8 +185,9 @@ def diagnosis(out: Path, runs: pd.DataFrame, top: int) -> str:
         for jid, row in table.head(top).iterrows():
             d = describe_node(net, jid)
             apps = "; ".join(f"{e} {m} m {n}l {s}" for e, m, n, s in d["approaches"])
+            kind = d["type"] + (" (signal)" if row["signal"] else "")
             lines.append(
-                f"| {jid} | {d['type']} | {row['extra_loss']:+.0f} | {row['loss_sumo']:.0f} / "
+                f"| {jid} | {kind} | {row['extra_loss']:+.0f} | {row['loss_sumo']:.0f} / "
                 f"{row['loss_gameplan']:.0f} | {row['wait_sumo']:.0f} / {row['wait_gameplan']:.0f} | "
                 f"{row['entered_sumo']:.0f} / {row['entered_gameplan']:.0f} | {row['mean_wait_gp']:.1f} | "
                 f"{row['forced_gp']:.1f} / {row['deadlocks_gp']:.1f} | "
