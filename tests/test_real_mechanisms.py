@@ -8,9 +8,11 @@ snapshot is kept (positions as SUMO reports them); collisions come from SUMO's o
 from __future__ import annotations
 
 import subprocess
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -84,11 +86,14 @@ class Recorder:
                     float(snap.speed_m_s[i]),
                     float(snap.x_m[i]),
                     float(snap.y_m[i]),
+                    snap.next_edge[i] if snap.next_edge else "",
                 )
             )
 
     def frames(self) -> pd.DataFrame:
-        return pd.DataFrame(self.rows, columns=["t", "vehicle", "lane", "pos", "speed", "x", "y"])
+        return pd.DataFrame(
+            self.rows, columns=["t", "vehicle", "lane", "pos", "speed", "x", "y", "next_edge"]
+        )
 
     def holds(self) -> list[tuple[float, HoldAtStopLine]]:
         return [(t, c) for t, c in self.commands if isinstance(c, HoldAtStopLine)]
@@ -284,3 +289,98 @@ def test_a_major_road_vehicle_alone_is_never_held(tmp_path, priority):
     near = frames[(frames["x"] > -80) & (frames["x"] < 40)]["speed"]
     assert cruising > 11.0 and len(near) > 10
     assert near.min() > 0.9 * cruising, "no slowing down at the junction"
+
+
+# -- 4. a roundabout with sub-metre ring approaches -----------------------------------------
+
+_RING = [("RE", "RN"), ("RN", "RW"), ("RW", "RS"), ("RS", "RE")]
+
+
+def _roundabout(radius_m: float, arm_m: float = 150.0) -> tuple[str, str]:
+    """Four ring nodes ``radius_m`` from the centre (straight ring edges, counter-clockwise,
+    an explicit <roundabout>), each with an arm in and out."""
+    ring = {"RE": (radius_m, 0), "RN": (0, radius_m), "RW": (-radius_m, 0), "RS": (0, -radius_m)}
+    rows = [(f"{a}2{b}", a, b, 2) for a, b in _RING]
+    nodes = "".join(
+        f'  <node id="{n}" x="{x}" y="{y}" type="priority"/>\n' for n, (x, y) in ring.items()
+    )
+    for k in "NWSE":
+        x, y = ring[f"R{k}"]
+        nodes += f'  <node id="{k}" x="{x / radius_m * arm_m}" y="{y / radius_m * arm_m}"/>\n'
+        rows += [(f"{k}2R{k}", k, f"R{k}", 1), (f"R{k}2{k}", f"R{k}", k, 1)]
+    ring_ids = " ".join(e for e, *_ in rows[:4])
+    roundabout = f'  <roundabout nodes="RN RW RS RE" edges="{ring_ids}"/>\n</edges>'
+    return f"<nodes>\n{nodes}</nodes>\n", _edges(rows).replace("</edges>", roundabout)
+
+
+def _ring_flows(veh_per_hour: int) -> str:
+    """From every arm three quarters of the way round (the ring carries three flows at each
+    entry) and one quarter (turning right)."""
+    order = "ENWS"  # counter-clockwise
+    flows = []
+    for i, k in enumerate(order):
+        far, near = order[(i + 3) % 4], order[(i + 1) % 4]
+        ring_far = " ".join(f"R{order[(i + s) % 4]}2R{order[(i + s + 1) % 4]}" for s in range(3))
+        for name, ring, out in ((f"{k}far", ring_far, far), (f"{k}near", f"R{k}2R{near}", near)):
+            flows.append(
+                f'  <flow id="{name}" type="car" begin="0" end="200" vehsPerHour="{veh_per_hour}"'
+                f' departLane="0" departSpeed="max"><route edges="{k}2R{k} {ring} R{out}2{out}"/>'
+                "</flow>\n"
+            )
+    return '<routes>\n  <vType id="car" sigma="0.5"/>\n' + "".join(flows) + "</routes>\n"
+
+
+def test_a_roundabout_with_sub_metre_ring_approaches_never_releases_into_a_ring_vehicle(
+    tmp_path,
+):
+    """A ring of radius 4.5 m: each entry's ring approach is 0.4 m long, so a ring vehicle
+    about to cross the entry is still on the lanes of the entries upstream (their ring
+    approaches and their boxes). The entry's gap check must see it there: under gameplan,
+    with full compliance and heavy demand, SUMO's collision check finds no collision,
+    while entries do go (the check can fail both ways)."""
+    nodes, edges = _roundabout(4.5)
+    net = _netconvert(tmp_path, "rb", nodes, edges)
+    model = load_network_model(net)
+    assert sorted(model.junctions) == ["RE", "RN", "RS", "RW"]
+    for jid, j in model.junctions.items():
+        (ring,) = j.flowing_lanes
+        length = dict(zip(j.incoming_lanes, j.incoming_lane_length_m, strict=True))[ring]
+        assert length < 1.0, (jid, ring, length)
+        watched = {u.lane for u in j.upstream}
+        assert any(lane.startswith(":") for lane in watched), "the boxes upstream are watched"
+    demand = _ring_flows(250)
+    summary, out, rec = _run(tmp_path, net, demand, 200)
+    assert summary.collisions == 0, summary.collisions
+    released = pd.DataFrame([vars(r) for r in rec.controller.events.releases])
+    entries = released[~released["forced"]]
+    # the ring's own flows starve the entries downstream of the busiest ones: a few each
+    assert (entries.groupby("junction").size() >= 3).all(), "every entry let vehicles in"
+    assert summary.vehicles_arrived > 50
+    # a ring vehicle bound past an entry is within merge_gap_s (3 s) of it when on its 0.4 m
+    # ring approach or in the box of the ring node before it (distances along the true lane
+    # lengths); that is often so, but never when an entry is released
+    lengths = {
+        lane.get("id"): float(lane.get("length")) for lane in ET.parse(net).getroot().iter("lane")
+    }
+    routes = {
+        flow.get("id"): flow.find("route").get("edges").split()
+        for flow in ET.fromstring(demand).iter("flow")
+    }
+    frames = rec.frames()
+    frames["route"] = frames["vehicle"].str.rsplit(".", n=1).str[0].map(routes)
+    order = [a for a, _ in _RING]  # each node's ring predecessor is the one before it
+    for k in order:
+        before = order[order.index(k) - 1]
+        approach, onward = f"{before}2{k}", f"{k}2{order[(order.index(k) + 1) % 4]}"
+        bound = frames["route"].map(lambda r, e=onward: e in r)
+        on_approach = (frames["lane"] == f"{approach}_0") & (frames["next_edge"] == onward)
+        in_box = frames["lane"].str.startswith(f":{before}_") & (frames["next_edge"] == approach)
+        to_go = (
+            np.where(on_approach, 0.0, lengths[f"{approach}_0"])
+            + frames["lane"].map(lengths)
+            - frames["pos"]
+        )
+        near = frames[bound & (on_approach | in_box) & (to_go < 3.0 * frames["speed"].clip(0.1))]
+        assert near["t"].nunique() >= 10, f"ring traffic passes {k}"
+        went = entries[entries["junction"] == k]["time_s"]
+        assert not near["t"].isin(went).any(), near[near["t"].isin(went)].head()
