@@ -384,3 +384,45 @@ def test_a_roundabout_with_sub_metre_ring_approaches_never_releases_into_a_ring_
         assert near["t"].nunique() >= 10, f"ring traffic passes {k}"
         went = entries[entries["junction"] == k]["time_s"]
         assert not near["t"].isin(went).any(), near[near["t"].isin(went)].head()
+
+
+# -- 5. a long vehicle's rear in the box blocks crossing releases ---------------------------
+
+CROSS_NODES = """<nodes>
+  <node id="W" x="-150" y="0"/> <node id="J" x="0" y="0" type="right_before_left"/>
+  <node id="E" x="150" y="0"/> <node id="N" x="0" y="150"/> <node id="S" x="0" y="-150"/>
+</nodes>
+"""
+CROSS_EDGES = _edges(
+    [("WJ", "W", "J", 1), ("JE", "J", "E", 1), ("NJ", "N", "J", 1), ("JS", "J", "S", 1)]
+)
+TRUCK = 20.0
+
+
+def test_a_long_vehicles_rear_in_the_box_blocks_a_crossing_release(tmp_path):
+    """A 20 m truck crosses J west to east (its own vType from the route file); a car
+    stands at the north stop line to cross its path. The car is released only once the
+    truck's rear has passed the car's path (by more than the car's half width), although
+    the truck's front left the box well before that; SUMO finds no collision."""
+    net = _netconvert(tmp_path, "cross", CROSS_NODES, CROSS_EDGES)
+    nj = load_network_model(net).edge_length_m["NJ"]
+    routes = f"""<routes>
+  <vType id="truck" length="{TRUCK}" maxSpeed="13.9" accel="1.0" decel="4.0" sigma="0"/>
+  <vType id="car" sigma="0"/>
+  <vehicle id="truck" type="truck" depart="0" departLane="0" departPos="base"
+           departSpeed="max"><route edges="WJ JE"/></vehicle>
+  <vehicle id="car" type="car" depart="8" departLane="0" departPos="{nj - 15:.1f}"
+           departSpeed="0"><route edges="NJ JS"/></vehicle>
+</routes>
+"""
+    summary, _, rec = _run(tmp_path, net, routes, 60)
+    assert summary.collisions == 0 and summary.vehicles_arrived == 2
+    released = rec.released_at("J")
+    assert released["truck"] < 8.0 < released["car"]
+    frames = rec.frames().set_index(["vehicle", "t"])
+    truck = frames.loc["truck"]
+    car_x = frames.loc[("car", released["car"]), "x"]
+    truck_rear_x = truck.loc[released["car"], "x"] - TRUCK  # driving straight east
+    assert truck_rear_x > car_x + 1.0, (released, truck_rear_x, car_x)
+    front_out = truck[truck["lane"] == "JE_0"].index.min()
+    assert front_out < released["car"] - 1.0, "the front was out while the rear still blocked"
