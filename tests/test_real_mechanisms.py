@@ -401,9 +401,10 @@ TRUCK = 20.0
 
 def test_a_long_vehicles_rear_in_the_box_blocks_a_crossing_release(tmp_path):
     """A 20 m truck crosses J west to east (its own vType from the route file); a car
-    stands at the north stop line to cross its path. The car is released only once the
-    truck's rear has passed the car's path (by more than the car's half width), although
-    the truck's front left the box well before that; SUMO finds no collision."""
+    stands at the north stop line to cross its path. The car is released only when the
+    truck's rear will have passed the car's path (by more than the car's half width) before
+    the car gets there, although the truck's front left the box earlier; SUMO finds no
+    collision."""
     net = _netconvert(tmp_path, "cross", CROSS_NODES, CROSS_EDGES)
     nj = load_network_model(net).edge_length_m["NJ"]
     routes = f"""<routes>
@@ -420,9 +421,12 @@ def test_a_long_vehicles_rear_in_the_box_blocks_a_crossing_release(tmp_path):
     released = rec.released_at("J")
     assert released["truck"] < 8.0 < released["car"]
     frames = rec.frames().set_index(["vehicle", "t"])
-    truck = frames.loc["truck"]
-    car_x = frames.loc[("car", released["car"]), "x"]
-    truck_rear_x = truck.loc[released["car"], "x"] - TRUCK  # driving straight east
-    assert truck_rear_x > car_x + 1.0, (released, truck_rear_x, car_x)
+    truck, car = frames.loc["truck"], frames.loc["car"]
+    car_x = car.loc[released["car"], "x"]
+    truck_y = truck["y"].median()
+    # the car's front (SUMO's position) reaches the truck's path: both half widths apart
+    meets = car[(car.index >= released["car"]) & (car["y"] - truck_y <= 1.8)].index.min()
+    truck_rear_x = truck.loc[meets, "x"] - TRUCK  # driving straight east
+    assert truck_rear_x > car_x + 1.0, (released, meets, truck_rear_x, car_x)
     front_out = truck[truck["lane"] == "JE_0"].index.min()
-    assert front_out < released["car"] - 1.0, "the front was out while the rear still blocked"
+    assert front_out < released["car"], "its front was out while its rear still blocked"

@@ -138,8 +138,8 @@ def _with_feeders(chosen: dict[str, JunctionModel], nodes: dict) -> dict[str, Ju
     """Give every junction with a too-short incoming lane the lanes that lead onto it
     (unless they approach another controlled junction: the controller releases a vehicle
     into such a lane only together with the junction behind it; or end at a signal: the
-    controller never holds traffic at a signal's stop line), and its flowing and major lanes
-    the lanes upstream of them, watched for gaps."""
+    controller never holds traffic at a signal's stop line, and a short lane out of a signal
+    flows), and its flowing and major lanes the lanes upstream of them, watched for gaps."""
     incoming = {lane for j in chosen.values() for lane in j.incoming_lanes}
     out = {}
     for jid, j in chosen.items():
@@ -151,6 +151,10 @@ def _with_feeders(chosen: dict[str, JunctionModel], nodes: dict) -> dict[str, Ju
             lane = lanes[lane_id]
             via = lane.getEdge().getFromNode()
             if "traffic_light" in via.getType():
+                # it cannot be held there, nor on the signal's lanes: its traffic comes as
+                # the signal lets it, and is joined by gaps, like a ring's
+                if lane_id not in major:
+                    flowing.add(lane_id)
                 continue
             for f in lane.getIncoming():
                 if f.getID() in incoming or not f.allows(VEHICLE_CLASS):
@@ -162,7 +166,7 @@ def _with_feeders(chosen: dict[str, JunctionModel], nodes: dict) -> dict[str, Ju
                     flowing.add(f.getID())
                 if lane_id in j.major_lanes:
                     major.add(f.getID())
-        upstream = _upstream(nodes[jid], set(j.flowing_lanes | j.major_lanes))
+        upstream = _upstream(nodes[jid], flowing | major)
         out[jid] = dataclasses.replace(
             j,
             feeders=tuple(feeders),
