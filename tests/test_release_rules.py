@@ -81,8 +81,8 @@ BOX = JunctionModel(
 )
 
 
-def _waiting_at_stop_line(into_box_m: float) -> float:
-    return Candidate("b", "S_0", 1, "N_0", to_stop_line_m=1.0).reach_s(into_box_m)
+#: b, standing 1 m before the stop line, would take movement 1
+WAITING = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=1.0)
 
 
 def test_a_vehicle_in_the_box_blocks_a_crossing_until_its_rear_has_passed_it():
@@ -98,12 +98,35 @@ def test_a_vehicle_in_the_box_blocks_a_crossing_until_its_rear_has_passed_it():
 def test_a_vehicle_that_clears_the_crossing_in_time_does_not_block_a_start_from_standstill():
     state = JunctionState(BOX)
     # b from the stop line needs ~1.7 s to reach its crossing point (6 m at 4 m/s2)
-    assert _waiting_at_stop_line(5.0) == pytest.approx(1.732, abs=1e-3)
+    assert WAITING.reach_s(5.0) == pytest.approx(1.732, abs=1e-3)
     fast = (0, 1.0, 5.0, 15.0)  # 9 m to clear at 15 m/s: 0.6 s (+1 s margin) < 1.7 s
     slow = (0, 1.0, 5.0, 10.0)  # 0.9 s + 1 s > 1.7 s
     stopped = (0, 1.0, 5.0, 0.0)
-    reach = _waiting_at_stop_line
-    assert not state.blocked(1, [fast], reach, margin_s=1.0)
-    assert state.blocked(1, [slow], reach, margin_s=1.0)
-    assert state.blocked(1, [stopped], reach, margin_s=1.0)
-    assert state.blocked(1, [(0, -math.inf, 5.0, 15.0)], reach, margin_s=1.0), "not in the box"
+    assert not state.blocked(1, [fast], WAITING, margin_s=1.0)
+    assert state.blocked(1, [slow], WAITING, margin_s=1.0)
+    assert state.blocked(1, [stopped], WAITING, margin_s=1.0)
+    unknown = (0, -math.inf, 5.0, 15.0)
+    assert state.blocked(1, [unknown], WAITING, margin_s=1.0), "where it is is not known"
+
+
+def test_a_vehicle_on_its_way_in_does_not_block_one_that_is_past_before_it_can_arrive():
+    state = JunctionState(BOX)
+    # b needs at most ~5.3 s to be past: its rear 2 m beyond its crossing (5 m), from 1 m
+    # before the stop line at 1 m/s2 from standstill: 1 + 5 + 2 + 5 = 13 m
+    assert WAITING.clear_s(5.0) == pytest.approx(5.099, abs=1e-3)
+    far = (0, -205.0, 5.0, 10.0)  # front 200 m before the stop line at 10 m/s: >= 6.6 s away
+    near = (0, -35.0, 5.0, 10.0)  # front 30 m out: 2.3 s away at the earliest
+    assert not state.blocked(1, [far], WAITING, margin_s=1.0)
+    assert state.blocked(1, [near], WAITING, margin_s=1.0)
+
+
+def test_an_agent_may_go_before_a_conflicting_one_ahead_only_if_it_holds_it_up_in_no_case():
+    from gameplan_sumo.control.rules import ClearJunction
+
+    walk = ReleasePass(JunctionState(BOX), make_snapshot(0, []), {}, True, margin_s=1.0)
+    near_ahead = Candidate("a", "W_0", 0, "E_0", to_stop_line_m=1.0)
+    far_ahead = Candidate("a", "W_0", 0, "E_0", to_stop_line_m=150.0, speed_m_s=2.0)
+    walk.ahead = [near_ahead]
+    assert not ClearJunction().allows(walk, WAITING), "a, let go now, would meet b"
+    walk.ahead = [far_ahead]
+    assert ClearJunction().allows(walk, WAITING), "a cannot get there before b is past"

@@ -10,21 +10,17 @@ and one entry in :func:`default_rules`.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from ..model.network import JunctionModel
-from ..model.snapshot import Snapshot
+from ..model.network import CLEAR_MARGIN_M, JunctionModel
+from ..model.snapshot import DEFAULT_LENGTH_M, Snapshot
 from .box import BoxGuard
 from .chain import ShortApproaches
 from .flowing import FlowingTraffic
 from .gridlock import GridlockPrevention
 from .state import JunctionState, Occupant, Taken
-
-#: The hardest a released vehicle is assumed to accelerate, to bound how soon it can reach
-#: a crossing [m/s^2] (SUMO's default car: 2.6).
-MAX_ACCEL_M_S2 = 4.0
+from .timing import earliest_s, latest_s
 
 
 @dataclass(frozen=True)
@@ -40,15 +36,20 @@ class Candidate:
     exit_lane: str
     #: Its lane serves its movement (False: it must still change lanes to take it).
     on_its_lane: bool = True
-    #: Its distance to the junction's stop line [m] and its speed [m/s].
+    #: Its distance to the junction's stop line [m], its speed [m/s] and length [m].
     to_stop_line_m: float = 0.0
     speed_m_s: float = 0.0
+    length_m: float = DEFAULT_LENGTH_M
 
     def reach_s(self, into_box_m: float) -> float:
-        """The least time it needs to get ``into_box_m`` [m] past the stop line [s] (at
-        ``MAX_ACCEL_M_S2``, no speed limit: an early bound)."""
-        d, v = self.to_stop_line_m + into_box_m, self.speed_m_s
-        return (math.sqrt(v * v + 2.0 * MAX_ACCEL_M_S2 * max(d, 0.0)) - v) / MAX_ACCEL_M_S2
+        """The least time its front needs to get ``into_box_m`` [m] past the stop line [s]."""
+        return earliest_s(self.to_stop_line_m + into_box_m, self.speed_m_s)
+
+    def clear_s(self, into_box_m: float) -> float:
+        """The most time its rear needs to get ``CLEAR_MARGIN_M`` past ``into_box_m`` [m]
+        beyond the stop line, once let go [s]."""
+        d = self.to_stop_line_m + into_box_m + CLEAR_MARGIN_M + self.length_m
+        return latest_s(d, self.speed_m_s)
 
 
 @dataclass
@@ -61,8 +62,8 @@ class ReleasePass:
     on_lanes: dict[str, list[int]]
     #: Let compatible movements go together (False: one vehicle at a time).
     concurrent: bool
-    #: Movements of agents ahead in the order that are still waiting (flowing ones too).
-    ahead: list[int | None] = field(default_factory=list)
+    #: Agents ahead in the order that are still waiting (flowing ones too).
+    ahead: list[Candidate] = field(default_factory=list)
     #: ...of those, the held (not flowing) ones: flowing traffic yields to them.
     held_ahead: list[int | None] = field(default_factory=list)
     #: Released vehicle -> where it is (those on the junction or leaving it; the others
@@ -132,8 +133,10 @@ class NoGridlock:
 @dataclass(frozen=True)
 class ClearJunction:
     """Its movement conflicts with nothing on the junction (released vehicles whose rear has
-    not passed where their path crosses its own, vehicles committed to it) nor with any agent
-    ahead of it in the order; one at a time: the junction is empty and it is first."""
+    not passed where their path crosses its own and that may still meet it there, vehicles
+    committed to it), nor does it hold up an agent ahead of it in the order (one whose path it
+    crosses and could still be on when that one got there); one at a time: the junction is
+    empty and it is first."""
 
     name: str = "a conflicting vehicle is on the junction or ahead in the order"
     stands_aside: bool = False
@@ -142,8 +145,25 @@ class ClearJunction:
         taken = p.occupancy(c.lane)
         if not p.concurrent:
             return not taken and not p.ahead
-        blocked = p.state.blocked(c.link, taken, c.reach_s, p.margin_s)
-        return not blocked and not p.model.conflicts_with_any(c.link, p.ahead)
+        blocked = p.state.blocked(c.link, taken, c, p.margin_s)
+        return not blocked and not any(self._held_up(p.model, c, a, p.margin_s) for a in p.ahead)
+
+    @staticmethod
+    def _held_up(model: JunctionModel, c: Candidate, ahead: Candidate, margin_s: float) -> bool:
+        """Would letting ``c`` go now hold up ``ahead``, a conflicting agent before it in the
+        order? Not if their paths cross and ``c`` is past the crossing ``margin_s`` before
+        ``ahead``, let go now, could get there."""
+        if c.link is None or ahead.link is None:
+            return True
+        if not model.conflict(c.link, ahead.link):
+            return False
+        at_c, at_ahead = (
+            model.crossing_at_m(c.link, ahead.link),
+            model.crossing_at_m(ahead.link, c.link),
+        )
+        if at_c is None or at_ahead is None:
+            return True
+        return c.clear_s(at_c) + margin_s >= ahead.reach_s(at_ahead)
 
 
 @dataclass(frozen=True)

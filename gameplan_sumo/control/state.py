@@ -7,18 +7,29 @@ bookkeeping of a release is written once.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from ..model.network import JunctionModel
 from .auction import AuctionResult
+from .timing import earliest_s
 
 #: Where a released vehicle is: (how far along its movement's path its rear is [m], its
 #: length [m], its speed [m/s]).
 Occupant = tuple[float, float, float]
 #: A movement taken at a junction, and where its vehicle is.
 Taken = tuple[int | None, float, float, float]
-#: A vehicle not on the junction yet: it blocks every foe.
+
+
+class Mover(Protocol):
+    """A vehicle that may be let go: bounds on when it is where on its path."""
+
+    def reach_s(self, into_box_m: float) -> float: ...
+
+    def clear_s(self, into_box_m: float) -> float: ...
+
+
+#: A vehicle not on the junction yet, or where it is not known: it blocks every foe.
 _NOT_ON_IT: Occupant = (-math.inf, 0.0, 0.0)
 
 
@@ -99,13 +110,14 @@ class JunctionState:
         self,
         link: int | None,
         occupancy: list[Taken],
-        reach_s: Callable[[float], float] | None = None,
+        candidate: Mover | None = None,
         margin_s: float = 0.0,
     ) -> bool:
         """Is movement ``link`` blocked by a vehicle of ``occupancy`` (an unknown movement,
-        on either side, by every one)? With ``reach_s`` (the time [s] the vehicle that would
-        take ``link`` needs to get that far [m] into its path), a vehicle in the box does
-        not block a crossing it will have cleared at its speed ``margin_s`` before that."""
+        on either side, by every one)? With the ``candidate`` that would take it: not by one
+        that crosses its path and, by the bounds of ``control/timing.py``, is never at the
+        crossing with it (it is past ``margin_s`` before the candidate can get there, or the
+        candidate is past ``margin_s`` before it can get there)."""
         if link is None:
             return bool(occupancy)
         model = self.model
@@ -114,11 +126,17 @@ class JunctionState:
                 return True
             if not model.blocks(a, link, rear, length):
                 continue
-            if reach_s is not None and rear > -math.inf:
-                at, clear = model.crossing_at_m(link, a), model.clear_after_m(a, link)
-                clears_s = math.inf if clear is None else (clear - rear) / max(speed, 0.1)
-                if at is not None and clears_s + margin_s < reach_s(at):
-                    continue  # it will be past the crossing before the other gets there
+            if candidate is not None and rear > -math.inf:
+                at_b, at_a = model.crossing_at_m(link, a), model.crossing_at_m(a, link)
+                clear_a = model.clear_after_m(a, link)
+                if at_b is not None and at_a is not None and clear_a is not None:
+                    first = (clear_a - rear) / max(speed, 0.1) + margin_s < candidate.reach_s(at_b)
+                    front = rear + length
+                    after = front < at_a and candidate.clear_s(at_b) + margin_s < earliest_s(
+                        at_a - front, speed
+                    )
+                    if first or after:
+                        continue
             return True
         return False
 

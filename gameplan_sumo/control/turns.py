@@ -27,6 +27,8 @@ on the junction.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..model.agents import ActiveAgentIndex, JunctionTraffic
@@ -296,8 +298,9 @@ class TurnController:
             on_its_lane = move.from_lane == lane or model.fed_by(lane) is not None
             i = leads[v]
             to_stop = self.network.stop_line_m[lane] - float(snap.lane_pos_m[i])
+            speed = float(snap.speed_m_s[i])
             candidates[v] = Candidate(
-                v, lane, move.index, move.to_lane, on_its_lane, to_stop, float(snap.speed_m_s[i])
+                v, lane, move.index, move.to_lane, on_its_lane, to_stop, speed, snap.length_of(i)
             )
         if gridlock.dissolving:  # its exits go first
             pending.sort(
@@ -324,13 +327,13 @@ class TurnController:
                     and model.conflicts_with_any(c.link, walk.held_ahead)
                 )
                 cmds += self.flowing.yield_to(j.slowed, v, snap.speed_m_s[leads[v]], must_yield)
-                walk.ahead.append(c.link)
+                walk.ahead.append(c)
                 continue
             rule = objection(self.rules, walk, c)
             if rule is None:
                 cmds += self._go(j, v, c.link, now, forced=False)
             elif not rule.stands_aside:
-                walk.ahead.append(c.link)
+                walk.ahead.append(c)
                 walk.held_ahead.append(c.link)
         if now - j.last_progress_s >= self.settings.watchdog_s:
             cmds += self._watchdog(j, walk, [candidates[v] for v in pending], now)
@@ -354,8 +357,10 @@ class TurnController:
                 # it changed lanes after its release: it blocks what it really crosses
                 link = j.released[v] = taken
             if link is not None:
-                length = snap.length_of(i)
-                rear = model.rear_progress_m(link, snap.lane[i], float(snap.lane_pos_m[i]), length)
+                lane, pos, length = snap.lane[i], float(snap.lane_pos_m[i]), snap.length_of(i)
+                rear = model.rear_progress_m(link, lane, pos, length)
+                if rear == -math.inf and self.network.junction_of.get(lane) == j.model.id:
+                    rear = pos - self.network.stop_line_m[lane] - length  # on its way in
                 out[v] = (rear, length, float(snap.speed_m_s[i]))
         return out
 
