@@ -80,6 +80,10 @@ def _junction_model(node, ring_edges: set[str]) -> JunctionModel:
         for b in links
         if a.index != b.index and (node.areFoes(a.index, b.index) or node.areFoes(b.index, a.index))
     )
+    # a lane none of whose movements conflicts with any other is never held: it flows
+    links_by = {link.index: link for link in links}
+    in_conflict = {links_by[a].from_lane for a, _ in foes}
+    free = {link.from_lane for link in links} - in_conflict
     major = {c.getFrom().getID() for c in node.getConnections() if c.getState() == "M"}
     minor = {e.getID() for e in node.getIncoming()} - major
     major -= ring_edges  # a ring already flows, yielding to the turn order
@@ -92,7 +96,9 @@ def _junction_model(node, ring_edges: set[str]) -> JunctionModel:
         links=links,
         foes=foes,
         flowing_lanes=frozenset(
-            lane.getID() for lane in lanes if _is_flowing(lane.getEdge(), node, ring_edges)
+            lane.getID()
+            for lane in lanes
+            if _is_flowing(lane.getEdge(), node, ring_edges) or lane.getID() in free
         ),
         major_lanes=frozenset(
             lane.getID()
