@@ -121,3 +121,10 @@ def conflicts_at_junctions(conflicts: pd.DataFrame, geometry: NetworkGeometry) -
         if jid is not None:
             out[jid] = out.get(jid, 0) + 1
     return out
+
+
+def collisions_at_observed(table: pd.DataFrame) -> int:
+    """Collisions (SUMO's check) on the junctions of a run's :func:`junction_table` that are
+    under control, or, under SUMO's own rules, would be (the same junctions, observed)."""
+    observed = table["control"].astype(str).str.startswith(("controlled", "observed"))
+    return int(table.loc[observed, "collisions"].sum())

@@ -64,7 +64,7 @@ from .files import (
     write_parquet,
 )
 from .identity import scenario_digest
-from .junctions import conflicts_at_junctions, junction_table
+from .junctions import collisions_at_observed, conflicts_at_junctions, junction_table
 from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
 from .ssm import read_conflicts, safety_figures, serious
@@ -374,6 +374,7 @@ def _summarise(
         vehicles_arrived=arrived,
         collisions=len(pairs),
         collisions_junction=sum(1 for c in pairs if c.kind == "junction"),
+        collisions_controlled=collisions_at_observed(table),
         collisions_per_1000_veh=per_1000(len(pairs), departed),
         deadlocks=len(detector.events),
         deadlocks_unresolved=len(detector.unresolved),

@@ -203,6 +203,9 @@ class RunSummary:
     #: that were part of a waits-for cycle of deadlocked junctions (gridlock).
     deadlocks_spillback: int = 0
     deadlocks_in_cycles: int = 0
+    #: Collisions on the junctions under control (under SUMO's own rules: on the junctions
+    #: a controller would take, observed), from SUMO's collision check.
+    collisions_controlled: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """The flat mapping written to ``summary.json``."""
