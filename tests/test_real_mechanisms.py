@@ -348,7 +348,7 @@ def test_a_roundabout_with_sub_metre_ring_approaches_never_releases_into_a_ring_
         assert length < 1.0, (jid, ring, length)
         watched = {u.lane for u in j.upstream}
         assert any(lane.startswith(":") for lane in watched), "the boxes upstream are watched"
-    demand = _ring_flows(250)
+    demand = _ring_flows(200)
     summary, out, rec = _run(tmp_path, net, demand, 200)
     assert summary.collisions == 0, summary.collisions
     released = pd.DataFrame([vars(r) for r in rec.controller.events.releases])

@@ -24,18 +24,22 @@ class FlowingTraffic:
         snap: Snapshot,
         link: int | None,
         on_lanes: dict[str, list[int]],
+        arrives_s: tuple[float, float] = (0.0, 0.0),
     ) -> bool:
         """No vehicle on a conflicting flowing lane, or on its way there along the lanes
         upstream (``JunctionModel.upstream``, across other junctions), would reach the
-        junction within ``merge_gap_s`` [s] of a release now of movement ``link``."""
-        gap_s, pos, speed = self.settings.merge_gap_s, snap.lane_pos_m, snap.speed_m_s
+        junction within ``merge_gap_s`` [s] of the vehicle let go now on movement ``link``,
+        which gets there between ``arrives_s`` [s] from now (a flowing vehicle that will have
+        passed ``merge_gap_s`` before that does not close the gap)."""
+        gap, pos, speed = self.settings.merge_gap_s, snap.lane_pos_m, snap.speed_m_s
+        first, last = arrives_s[0] - gap, arrives_s[1] + gap
         for lane in model.flowing_lanes:
             length = self._stop_line_m[lane]
             for i in on_lanes.get(lane, ()):
                 other = model.movement(snap.lane[i], *snap.next_edges(i))
                 if link is not None and other is not None and not model.conflict(link, other.index):
                     continue
-                if length - pos[i] < gap_s * max(speed[i], 0.1):
+                if first < (length - pos[i]) / max(speed[i], 0.1) < last:
                     return False
         if not model.upstream:
             return True
@@ -49,7 +53,7 @@ class FlowingTraffic:
                 if nxt and nxt[i] != up.next_edge:
                     continue  # on this lane, but not on its way here
                 distance = max(0.0, up.length_m - pos[i]) + up.beyond_m
-                if distance < gap_s * max(speed[i], 0.1):
+                if first < distance / max(speed[i], 0.1) < last:
                     return False
         return True
 

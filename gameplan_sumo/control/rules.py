@@ -22,6 +22,10 @@ from .gridlock import GridlockPrevention
 from .state import JunctionState, Occupant, Taken
 from .timing import earliest_s, latest_s
 
+#: A held vehicle this close to its stop line is there, for the gap it needs [m] (holds are
+#: 1 m before the line).
+NEAR_STOP_LINE_M = 5.0
+
 
 @dataclass(frozen=True)
 class Candidate:
@@ -44,6 +48,12 @@ class Candidate:
     def reach_s(self, into_box_m: float) -> float:
         """The least time its front needs to get ``into_box_m`` [m] past the stop line [s]."""
         return earliest_s(self.to_stop_line_m + into_box_m, self.speed_m_s)
+
+    def arrives_s(self) -> tuple[float, float]:
+        """The least and the most time it may take to get near the stop line (within
+        ``NEAR_STOP_LINE_M``), once let go [s]: when it can be in a gap's way."""
+        d, v = max(0.0, self.to_stop_line_m - NEAR_STOP_LINE_M), self.speed_m_s
+        return earliest_s(d, v), latest_s(d, v)
 
     def clear_s(self, into_box_m: float) -> float:
         """The most time its rear needs to get ``CLEAR_MARGIN_M`` past ``into_box_m`` [m]
@@ -175,7 +185,7 @@ class FlowingGap:
     stands_aside: bool = False
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
-        return self.flowing.gap_is_open(p.model, p.snap, c.link, p.on_lanes)
+        return self.flowing.gap_is_open(p.model, p.snap, c.link, p.on_lanes, c.arrives_s())
 
 
 @dataclass(frozen=True)

@@ -242,6 +242,7 @@ class TurnController:
         leads: dict[str, int] = {}
         for lane, idx in traffic.on_lanes.items():
             flowing = lane in model.flowing_lanes
+            mixed = flowing and lane in model.major_lanes  # movements flow or yield
             stop_line = stop_line_m[lane]
             for i in idx:
                 v = ids[i]
@@ -249,6 +250,8 @@ class TurnController:
                     continue
                 if stop_line - pos[i] <= zone:
                     zone_entry.setdefault(v, now)
+                if mixed:
+                    flowing = model.flows(lane, model.movement(lane, *snap.next_edges(i)))
                 if not flowing and v not in held:
                     cmds.append(self._hold(model, snap, i))
                     held.add(v)
@@ -288,10 +291,10 @@ class TurnController:
         if not pending and not j.slowed:
             return cmds
         model, jid, gridlock = j.model, j.model.id, self.gridlock
-        candidates = {}
+        candidates, move_of = {}, {}
         for v in pending:
             lane = snap.lane[leads[v]]
-            move = self.network.movement_of(jid, snap, leads[v])
+            move = move_of[v] = self.network.movement_of(jid, snap, leads[v])
             if move is None:
                 candidates[v] = Candidate(v, lane, None, "")
                 continue
@@ -318,7 +321,7 @@ class TurnController:
             c = candidates[v]
             if c.exit_lane in self.box.filling:
                 gridlock.note_queued(c.lane, c.exit_lane)  # a gridlock forming?
-            if c.lane in model.flowing_lanes:
+            if model.flows(c.lane, move_of.get(v)):
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
                 # slows down to open the gap; it is never held; a major road yields only to
                 # vehicles let onto the junction

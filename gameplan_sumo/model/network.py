@@ -192,6 +192,14 @@ class JunctionModel:
             return total + lane_pos_m - length_m
         return -math.inf
 
+    def flows(self, lane: str, link: Link | None) -> bool:
+        """Is a vehicle on ``lane`` taking movement ``link`` flowing traffic (never held)?
+        On a major road only on a major movement: one that yields there (a left or U-turn of
+        state ``m``) is held like the minor roads."""
+        if lane not in self.flowing_lanes:
+            return False
+        return lane not in self.major_lanes or link is None or link.state == "M"
+
     def path_link(self, lane: str) -> int | None:
         """The movement whose path through the box ``lane`` (an internal lane) is on."""
         hit = self._path_lanes.get(lane)

@@ -103,12 +103,18 @@ class _SumoApi:
 
     def _release(self, cmd: Release) -> None:
         """Resume a vehicle waiting at its hold; one still driving up to it has the pending
-        stop removed instead."""
+        stop removed instead. The hold is found among the vehicle's stops by its duration
+        (a bus keeps its own stops)."""
         vehicle = self._api.vehicle
-        if vehicle.isStopped(cmd.vehicle):
+        stops = vehicle.getStops(cmd.vehicle, 8)
+        ours = [k for k, st in enumerate(stops) if st.duration >= HOLD_DURATION_S * 0.999]
+        if not ours:
+            return  # nothing of ours left (SUMO dropped it, or it was never placed)
+        k = ours[0]
+        if k == 0 and vehicle.isStopped(cmd.vehicle):
             vehicle.resume(cmd.vehicle)
         else:
-            vehicle.replaceStop(cmd.vehicle, 0, "")
+            vehicle.replaceStop(cmd.vehicle, k, "")
 
     def _junction_risk(self, cmd: SetJunctionRisk) -> None:
         t = self._api.vehicletype
