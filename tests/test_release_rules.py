@@ -111,9 +111,11 @@ def test_a_vehicle_that_clears_the_crossing_in_time_does_not_block_a_start_from_
 
 def test_a_vehicle_on_its_way_in_does_not_block_one_that_is_past_before_it_can_arrive():
     state = JunctionState(BOX)
-    # b needs at most ~5.3 s to be past: its rear 2 m beyond its crossing (5 m), from 1 m
-    # before the stop line at 1 m/s2 from standstill: 1 + 5 + 2 + 5 = 13 m
-    assert WAITING.clear_s(5.0) == pytest.approx(5.099, abs=1e-3)
+    # b needs at most ~3.6 s to be past: its rear 2 m beyond its crossing (5 m), from 1 m
+    # before the stop line at 2 m/s2 from standstill (a car): 1 + 5 + 2 + 5 = 13 m
+    assert WAITING.clear_s(5.0) == pytest.approx(3.606, abs=1e-3)
+    truck = Candidate("t", "S_0", 1, "N_0", to_stop_line_m=1.0, length_m=12.0)
+    assert truck.clear_s(5.0) == pytest.approx(6.325, abs=1e-3), "a long one: 1 m/s2, 20 m"
     far = (0, -205.0, 5.0, 10.0)  # front 200 m before the stop line at 10 m/s: >= 6.6 s away
     near = (0, -35.0, 5.0, 10.0)  # front 30 m out: 2.3 s away at the earliest
     assert not state.blocked(1, [far], WAITING, margin_s=1.0)

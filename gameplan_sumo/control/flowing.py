@@ -4,9 +4,14 @@ never held, only slowed to open a gap, and joined only through a gap (pure)."""
 from __future__ import annotations
 
 from ..model.commands import Command, SetSpeed
-from ..model.network import JunctionModel
+from ..model.network import CLEAR_MARGIN_M, JunctionModel
 from ..model.snapshot import Snapshot
 from .settings import ControlConfig
+from .state import Mover
+from .timing import earliest_flowing_s
+
+#: A flowing vehicle slower than this is standing (queued, or waiting to turn) [m/s].
+STANDING_M_S = 1.0
 
 
 class FlowingTraffic:
@@ -25,21 +30,24 @@ class FlowingTraffic:
         link: int | None,
         on_lanes: dict[str, list[int]],
         arrives_s: tuple[float, float] = (0.0, 0.0),
+        mover: Mover | None = None,
     ) -> bool:
         """No vehicle on a conflicting flowing lane, or on its way there along the lanes
-        upstream (``JunctionModel.upstream``, across other junctions), would reach the
-        junction within ``merge_gap_s`` [s] of the vehicle let go now on movement ``link``,
-        which gets there between ``arrives_s`` [s] from now (a flowing vehicle that will have
-        passed ``merge_gap_s`` before that does not close the gap)."""
-        gap, pos, speed = self.settings.merge_gap_s, snap.lane_pos_m, snap.speed_m_s
-        first, last = arrives_s[0] - gap, arrives_s[1] + gap
+        upstream (``JunctionModel.upstream``, across other junctions), meets the vehicle let
+        go now on movement ``link``. Where their paths cross (known geometry, and ``mover``
+        giving its time bounds) they must never be at the crossing together (one past it
+        ``clearance_margin_s`` before the other can get there, ``control/timing.py``);
+        otherwise (a merge) a flowing vehicle must not reach the junction within
+        ``merge_gap_s`` [s] of it, which gets there between ``arrives_s`` [s] from now."""
+        pos = snap.lane_pos_m
         for lane in model.flowing_lanes:
             length = self._stop_line_m[lane]
             for i in on_lanes.get(lane, ()):
                 other = model.movement(snap.lane[i], *snap.next_edges(i))
                 if link is not None and other is not None and not model.conflict(link, other.index):
                     continue
-                if first < (length - pos[i]) / max(speed[i], 0.1) < last:
+                others = [other.index] if other is not None else self._from(model, lane)
+                if self._meets(model, link, others, length - pos[i], snap, i, mover, arrives_s):
                     return False
         if not model.upstream:
             return True
@@ -49,13 +57,54 @@ class FlowingTraffic:
             found = by_lane.get(up.lane)
             if not found or (link is not None and not self._crosses(model, up.toward, link)):
                 continue
+            others = self._from(model, up.toward)
             for i in found:
                 if nxt and nxt[i] != up.next_edge:
                     continue  # on this lane, but not on its way here
                 distance = max(0.0, up.length_m - pos[i]) + up.beyond_m
-                if first < distance / max(speed[i], 0.1) < last:
+                if self._meets(model, link, others, distance, snap, i, mover, arrives_s):
                     return False
         return True
+
+    def _meets(
+        self,
+        model: JunctionModel,
+        link: int | None,
+        others: list[int],
+        to_stop_line_m: float,
+        snap: Snapshot,
+        i: int,
+        mover: Mover | None,
+        arrives_s: tuple[float, float],
+    ) -> bool:
+        """May flowing vehicle ``i``, ``to_stop_line_m`` [m] from the stop line and taking one
+        of ``others``, meet the vehicle let go on ``link``?"""
+        v = float(snap.speed_m_s[i])
+        foes = [o for o in others if link is not None and model.conflict(link, o)]
+        crossings = [(model.crossing_at_m(link, o), model.crossing_at_m(o, link)) for o in foes]
+        if (
+            mover is not None
+            and crossings
+            and all(a is not None and b is not None for a, b in crossings)
+        ):
+            if v < STANDING_M_S:
+                return False  # standing in a queue; set off, it stops for one on the junction
+            margin = self.settings.clearance_margin_s
+            at_mine = [a for a, _ in crossings]
+            at_its = [b for _, b in crossings]
+            if mover.clear_s(max(at_mine)) + margin < earliest_flowing_s(
+                to_stop_line_m + min(at_its), v
+            ):
+                return False  # past the crossing before it can get there
+            its_rear = to_stop_line_m + max(at_its) + CLEAR_MARGIN_M + snap.length_of(i)
+            return its_rear / max(v, 0.1) + margin >= mover.reach_s(min(at_mine))
+        gap = self.settings.merge_gap_s
+        return arrives_s[0] - gap < to_stop_line_m / max(v, 0.1) < arrives_s[1] + gap
+
+    @staticmethod
+    def _from(model: JunctionModel, lane: str) -> list[int]:
+        """The movements from incoming ``lane``."""
+        return [k.index for k in model.links if k.from_lane == lane]
 
     def _by_lane(self, snap: Snapshot) -> dict[str, list[int]]:
         """lane -> its vehicles in ``snap`` (built once per snapshot, when a gap is asked)."""

@@ -53,13 +53,13 @@ class Candidate:
         """The least and the most time it may take to get near the stop line (within
         ``NEAR_STOP_LINE_M``), once let go [s]: when it can be in a gap's way."""
         d, v = max(0.0, self.to_stop_line_m - NEAR_STOP_LINE_M), self.speed_m_s
-        return earliest_s(d, v), latest_s(d, v)
+        return earliest_s(d, v), latest_s(d, v, self.length_m)
 
     def clear_s(self, into_box_m: float) -> float:
         """The most time its rear needs to get ``CLEAR_MARGIN_M`` past ``into_box_m`` [m]
         beyond the stop line, once let go [s]."""
         d = self.to_stop_line_m + into_box_m + CLEAR_MARGIN_M + self.length_m
-        return latest_s(d, self.speed_m_s)
+        return latest_s(d, self.speed_m_s, self.length_m)
 
 
 @dataclass
@@ -185,7 +185,7 @@ class FlowingGap:
     stands_aside: bool = False
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
-        return self.flowing.gap_is_open(p.model, p.snap, c.link, p.on_lanes, c.arrives_s())
+        return self.flowing.gap_is_open(p.model, p.snap, c.link, p.on_lanes, c.arrives_s(), c)
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,13 @@ import math
 #: [m/s^2] (SUMO's default car: 2.6; the simulated aggressive drivers up to about 4.4).
 MAX_ACCEL_M_S2 = 4.0
 #: The gentlest a vehicle that is let go is assumed to accelerate, for the latest it is
-#: past somewhere [m/s^2] (a loaded truck).
-MIN_ACCEL_M_S2 = 1.0
+#: past somewhere [m/s^2]: a car (SUMO's default 2.6, the simulated drivers from 2.4) and,
+#: from ``LONG_VEHICLE_M`` (a length a sensor sees), a loaded truck or bus.
+MIN_ACCEL_M_S2 = 2.0
+MIN_ACCEL_LONG_M_S2 = 1.0
+LONG_VEHICLE_M = 7.0
+#: A vehicle flowing at speed is assumed to get at most this much faster before a junction.
+MAX_SPEED_UP = 1.1
 
 
 def earliest_s(distance_m: float, speed_m_s: float) -> float:
@@ -20,9 +25,20 @@ def earliest_s(distance_m: float, speed_m_s: float) -> float:
     return (math.sqrt(v * v + 2.0 * MAX_ACCEL_M_S2 * d) - v) / MAX_ACCEL_M_S2
 
 
-def latest_s(distance_m: float, speed_m_s: float) -> float:
-    """The most time to cover ``distance_m`` from ``speed_m_s`` [s] for a vehicle that goes
-    (accelerating at least at ``MIN_ACCEL_M_S2``; one that stops inside the junction is
-    stopped for by SUMO's own check of vehicles on the junction)."""
+def latest_s(distance_m: float, speed_m_s: float, length_m: float = 5.0) -> float:
+    """The most time to cover ``distance_m`` from ``speed_m_s`` [s] for a vehicle of
+    ``length_m`` [m] that goes (accelerating at least at ``MIN_ACCEL_M_S2``, a long one at
+    ``MIN_ACCEL_LONG_M_S2``; one that stops inside the junction is stopped for by SUMO's own
+    check of vehicles on the junction)."""
+    a = MIN_ACCEL_LONG_M_S2 if length_m >= LONG_VEHICLE_M else MIN_ACCEL_M_S2
     d, v = max(distance_m, 0.0), max(speed_m_s, 0.0)
-    return (math.sqrt(v * v + 2.0 * MIN_ACCEL_M_S2 * d) - v) / MIN_ACCEL_M_S2
+    return (math.sqrt(v * v + 2.0 * a * d) - v) / a
+
+
+def earliest_flowing_s(distance_m: float, speed_m_s: float) -> float:
+    """The least time a vehicle flowing at ``speed_m_s`` needs for ``distance_m`` [s]: at
+    most ``MAX_SPEED_UP`` times faster (one slower than 5 m/s may still accelerate hard)."""
+    v = max(speed_m_s, 0.0)
+    if v < 5.0:
+        return earliest_s(distance_m, v)
+    return max(distance_m, 0.0) / (MAX_SPEED_UP * v)
