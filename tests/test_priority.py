@@ -115,3 +115,42 @@ def test_the_gap_check_looks_upstream_past_a_sub_metre_ring_approach():
     elsewhere = ("ring", "U_0", 20.0, 8.5, "X")  # it turns off before C
     cmds = ctl.decide(_snap(0.5, [elsewhere, ("entry", "S2C_0", 199, 0)]))
     assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["entry"]
+
+
+#: The T with its geometry: the minor right turn (link 1) merges, so give it a crossing
+#: movement instead: S->N (link 2) crosses the major road 4 m into its path; the major road
+#: crosses it 6 m into its own.
+CROSS = dataclasses.replace(
+    T,
+    links=(*T.links, Link(2, "S2C_0", "C2N", "C2N_0", ":C_2_0", "s", "m")),
+    outgoing_edges=("C2E", "C2N"),
+    foes=T.foes | {(0, 2), (2, 0)},
+    path_offsets=((":C_0_0", 0, 0.0), (":C_1_0", 1, 0.0), (":C_2_0", 2, 0.0)),
+    path_length_m=((0, 12.0), (1, 8.0), (2, 12.0)),
+    crossing_m=((0, 2, 6.0), (2, 0, 4.0)),
+)
+
+
+def _crossing_controller():
+    return TurnController(
+        {"C": CROSS}, FixedBids({}), "fixed", ControlConfig(), True, np.random.default_rng(0)
+    )
+
+
+def _north(t, major):
+    rows = [("minor", "S2C_0", 199.0, 0.0, "C2N"), *major]
+    return make_snapshot(t, rows)
+
+
+def test_a_minor_vehicle_crosses_the_major_road_only_if_it_is_past_before_the_major_one_comes():
+    # the minor car at the stop line needs at most ~3.6 s to be past the crossing (1 + 4 + 2
+    # + 5 m at 2 m/s2) and 1 s more; a major car 40 m out at 14 m/s is there in 2.9 s
+    near = [("major", "W2C_0", 160.0, 14.0, "C2E")]
+    cmds = _crossing_controller().decide(_north(0, near))
+    assert not [c for c in cmds if isinstance(c, Release)]
+    far = [("major", "W2C_0", 100.0, 14.0, "C2E")]  # 100 m: 6.9 s
+    cmds = _crossing_controller().decide(_north(0, far))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["minor"]
+    standing = [("major", "W2C_0", 190.0, 0.0, "C2E")]  # queued 10 m out, not moving
+    cmds = _crossing_controller().decide(_north(0, standing))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["minor"]
