@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 
 from ..model.agents import ActiveAgentIndex
-from ..model.network import JunctionModel, Lane, Link
+from ..model.network import JunctionModel, Link
 from ..model.snapshot import Snapshot
 
 
@@ -66,10 +66,6 @@ class ControlledNetwork:
     def zone_length_m(self) -> float:
         return self.index.zone_length_m
 
-    @staticmethod
-    def lane(lane_id: str) -> Lane:
-        return Lane.of(lane_id)
-
     def movement(
         self, jid: str, lane: str, next_edge: str, after_next_edge: str = ""
     ) -> Link | None:
@@ -80,11 +76,6 @@ class ControlledNetwork:
     def movement_of(self, jid: str, snap: Snapshot, i: int) -> Link | None:
         """The movement at ``jid`` of vehicle ``i`` of ``snap`` (None: unknown)."""
         return self.models[jid].movement(snap.lane[i], *snap.next_edges(i))
-
-    def index_of(self, jid: str, snap: Snapshot, i: int) -> int | None:
-        """SUMO link index of :meth:`movement_of` (None: unknown)."""
-        link = self.movement_of(jid, snap, i)
-        return link.index if link else None
 
     def entered_by(self, via_lane: str) -> Link | None:
         """The movement whose first internal lane is ``via_lane`` (None: not a controlled one)."""

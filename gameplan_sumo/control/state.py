@@ -91,11 +91,7 @@ class JunctionState:
         """Movements taken here: released vehicles still on the junction, and every movement
         a vehicle committed here may take (but not for vehicles on ``lane``, the lane it
         comes onto: they are ahead of it)."""
-        busy = list(self.released.values())
-        for links, _, onto in self.committed.values():
-            if onto != lane:
-                busy += links
-        return busy
+        return [link for link, *_ in self.occupancy({}, lane)]
 
     def occupancy(self, where: dict[str, Occupant], lane: str = "") -> list[Taken]:
         """Like :meth:`busy`, each movement with where its vehicle is (``where``; not on the
