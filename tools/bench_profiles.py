@@ -57,24 +57,24 @@ def city(n: int, steps: int, seed: int = 0) -> list[Snapshot]:
     return out
 
 
-def time_fast(snaps: list[Snapshot], warmup: int) -> list[float]:
+def time_fast(snaps: list[Snapshot], warmup: int, clock=time.perf_counter) -> list[float]:
     profile = CMetricProfile(BehaviorConfig(), ProfileContext(DT, {}))
     times = []
     for k, snap in enumerate(snaps):
-        t0 = time.perf_counter()
+        t0 = clock()
         profile.update(snap)
         if k >= warmup:
-            times.append(time.perf_counter() - t0)
+            times.append(clock() - t0)
     return times
 
 
-def time_reference(snaps: list[Snapshot]) -> list[float]:
+def time_reference(snaps: list[Snapshot], clock=time.perf_counter) -> list[float]:
     ref = ReferenceCentralities(BehaviorConfig().radius_m)
     times = []
     for snap in snaps:
-        t0 = time.perf_counter()
+        t0 = clock()
         ref.update(snap)
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return times
 
 
@@ -82,7 +82,14 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 5000])
     ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument(
+        "--clock",
+        choices=["wall", "cpu"],
+        default="wall",
+        help="cpu: this process's CPU time (steadier on a machine shared with other work)",
+    )
     args = ap.parse_args()
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     warmup = int(BehaviorConfig().window_s / DT)
     print(
         f"{'vehicles':>8}  {'fast ms/step (median)':>22}  {'networkx ms/step':>17}  {'speedup':>8}"
@@ -90,9 +97,9 @@ def main() -> int:
     results = {}
     for n in args.sizes:
         snaps = city(n, args.steps + warmup)
-        fast = statistics.median(time_fast(snaps, warmup)) * 1e3
+        fast = statistics.median(time_fast(snaps, warmup, clock)) * 1e3
         ref_steps = max(2, min(args.steps, 20000 // n))  # the reference is O(N^2): fewer steps
-        ref = statistics.median(time_reference(snaps[:ref_steps])) * 1e3
+        ref = statistics.median(time_reference(snaps[:ref_steps], clock)) * 1e3
         results[n] = fast
         print(f"{n:>8}  {fast:>22.2f}  {ref:>17.1f}  {ref / fast:>7.0f}x")
     if 1000 in results:

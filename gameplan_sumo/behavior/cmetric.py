@@ -15,13 +15,13 @@ overridden in the scenario's ``behavior:`` section.
 
 from __future__ import annotations
 
+from itertools import repeat
+
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components, shortest_path
-from scipy.spatial import cKDTree
 
 from ..model.snapshot import Snapshot
 from .base import INDICATORS, ProfileContext, ProfileScores, register_profile
+from .graph import closeness, neighbour_pairs
 from .window import RollingWindow, cmetric_indicators
 
 #: Indicator weights and scales, calibrated once by ``tools/calibrate_cmetric.py`` on seeds
@@ -52,83 +52,6 @@ DEFAULT_SCALES = {
     "lane_change": 0.25,
     "weaving": 0.121212,
 }
-
-#: Components up to this size get their distances from batched boolean matrix products;
-#: larger ones from scipy's BFS, one component at a time.
-_BATCH_MAX = 16
-
-
-def neighbour_pairs(x: np.ndarray, y: np.ndarray, radius_m: float) -> np.ndarray:
-    """(m, 2) index pairs i < j with distance <= radius_m."""
-    if len(x) < 2:
-        return np.empty((0, 2), dtype=np.int64)
-    return cKDTree(np.column_stack((x, y))).query_pairs(radius_m, output_type="ndarray")
-
-
-def closeness(n: int, pairs: np.ndarray) -> np.ndarray:
-    """Wasserman-Faust closeness of every vertex of the unweighted graph (n vertices, pairs).
-
-    C(u) = ((k-1)/(n-1)) * (k-1)/sum_v d(u, v) over the k vertices of u's component;
-    isolated vertices get 0.
-    """
-    out = np.zeros(n)
-    if n < 2 or len(pairs) == 0:
-        return out
-    adj = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
-    n_comp, labels = connected_components(adj, directed=False)
-    size = np.bincount(labels, minlength=n_comp)
-    dist_sum = np.zeros(n)
-    # pairs: distance 1 to the partner
-    two = size[labels] == 2
-    dist_sum[two] = 1.0
-    # small components: batched all-pairs BFS, grouped by padded size
-    for lo, hi in ((3, 4), (5, 8), (9, _BATCH_MAX)):
-        comps = np.flatnonzero((size >= lo) & (size <= hi))
-        if len(comps):
-            _batched_distance_sums(comps, labels, pairs, hi, dist_sum)
-    # large components: scipy BFS per component
-    large = np.flatnonzero(size > _BATCH_MAX)
-    sym = adj + adj.T if len(large) else None
-    for comp in large:
-        members = np.flatnonzero(labels == comp)
-        d = shortest_path(sym[members][:, members], unweighted=True, directed=False)
-        dist_sum[members] = d.sum(axis=1)
-    k = size[labels].astype(float)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        c = ((k - 1) / (n - 1)) * (k - 1) / dist_sum
-    return np.where(k > 1, c, 0.0)
-
-
-def _batched_distance_sums(
-    comps: np.ndarray, labels: np.ndarray, pairs: np.ndarray, width: int, dist_sum: np.ndarray
-) -> None:
-    """Sum of hop distances for every vertex of the components ``comps`` (each <= width)."""
-    batch = np.full(labels.max() + 1, -1)
-    batch[comps] = np.arange(len(comps))
-    members = np.flatnonzero(batch[labels] >= 0)
-    order = np.lexsort((members, batch[labels[members]]))
-    members = members[order]
-    b_of = batch[labels[members]]
-    starts = np.searchsorted(b_of, np.arange(len(comps)))
-    local = np.empty(len(labels), dtype=np.int64)
-    local[members] = np.arange(len(members)) - starts[b_of]
-    keep = batch[labels[pairs[:, 0]]] >= 0
-    p = pairs[keep]
-    b = batch[labels[p[:, 0]]]
-    adj = np.zeros((len(comps), width, width), dtype=bool)
-    adj[b, local[p[:, 0]], local[p[:, 1]]] = True
-    adj[b, local[p[:, 1]], local[p[:, 0]]] = True
-    reach = np.broadcast_to(np.eye(width, dtype=bool), adj.shape).copy()
-    total = np.zeros((len(comps), width))
-    a = adj.astype(np.float32)
-    for hops in range(1, width):
-        grown = (np.matmul(reach.astype(np.float32), a) > 0) | reach
-        new = grown & ~reach
-        if not new.any():
-            break
-        total += hops * new.sum(axis=2)
-        reach = grown
-    dist_sum[members] = total[b_of, local[members]]
 
 
 class DegreeMemory:
@@ -211,7 +134,7 @@ class CMetricProfile:
         slots, gone = self.window.align(snap.ids)
         self.memory.forget(gone)
         degree = self.memory.update(slots, snap.speed_m_s, pairs)
-        limit = np.array([self.limits.get(lane, np.nan) for lane in snap.lane], dtype=float)
+        limit = np.fromiter(map(self.limits.get, snap.lane, repeat(np.nan)), float, len(snap))
         self.window.push(
             slots,
             degree=degree,
@@ -226,16 +149,12 @@ class CMetricProfile:
         return self._score(snap.time_s, tuple(snap.ids[i] for i in rows), slots[rows])
 
     def _score(self, time_s: float, ids: tuple[str, ...], slots: np.ndarray) -> ProfileScores:
-        d, d_valid = self.window.window(slots, "degree")
-        c, c_valid = self.window.window(slots, "closeness")
-        r, r_valid = self.window.window(slots, "speed_ratio")
+        (d, c, r), valid = self.window.windows(slots, ("degree", "closeness", "speed_ratio"))
         ind = cmetric_indicators(
             d,
-            d_valid,
             c,
-            c_valid,
             r,
-            r_valid,
+            valid,
             self.dt,
             self.smoothing_samples,
             self.noise,

@@ -4,7 +4,8 @@
 few named channels in ring buffers (numpy, one row per vehicle slot). A vehicle's slot
 is freed when it leaves, so memory follows the vehicles present.
 :func:`cmetric_indicators` turns windows of degree and closeness into CMetric's
-indicators; it is shared by the fast path and the networkx reference.
+indicators, with the arithmetic of the plain per-curve forms (:func:`masked_slope`) done
+once per mask and row maxima taken column by column: the same values to the last bit.
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ from __future__ import annotations
 import functools
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 
 class RollingWindow:
@@ -32,19 +32,23 @@ class RollingWindow:
         """Start a new sample for the vehicles ``ids``: slots aligned with ``ids``, and the
         slots of vehicles that are gone (freed; a new vehicle may reuse one at once)."""
         self.step += 1
-        present = set(ids)
-        gone = [self._slot.pop(vid) for vid in [v for v in self._slot if v not in present]]
-        for slot in gone:
-            self._count[slot] = 0
-            self._free.append(slot)
-        slots = np.empty(len(ids), dtype=np.int64)
-        for k, vid in enumerate(ids):
-            slot = self._slot.get(vid)
-            if slot is None:
-                slot = self._free.pop() if self._free else self._grow()
-                self._slot[vid] = slot
-            slots[k] = slot
-        return slots, gone
+        slot_of = self._slot
+        got = list(map(slot_of.get, ids))
+        new = got.count(None)
+        gone: list[int] = []
+        if len(got) - new < len(slot_of):  # some tracked vehicles are not in ids (unique)
+            present = set(ids)
+            gone = [slot_of.pop(vid) for vid in [v for v in slot_of if v not in present]]
+            for slot in gone:
+                self._count[slot] = 0
+                self._free.append(slot)
+        if new:
+            for k, vid in enumerate(ids):
+                if got[k] is None:
+                    slot = self._free.pop() if self._free else self._grow()
+                    slot_of[vid] = slot
+                    got[k] = slot
+        return np.array(got, dtype=np.int64), gone
 
     def _grow(self) -> int:
         old = len(self._count)
@@ -74,23 +78,72 @@ class RollingWindow:
         values = np.where(valid, values, oldest[:, None])
         return values, valid
 
+    def windows(
+        self, slots: np.ndarray, channels: tuple[str, ...]
+    ) -> tuple[list[np.ndarray], np.ndarray]:
+        """:meth:`window` of several channels, sharing one validity mask (all channels are
+        pushed together)."""
+        L = self.length
+        oldest = (self.step + 1) % L  # column of the oldest sample
+        n = np.minimum(self._count[slots], L)
+        valid = np.arange(L)[None, :] >= (L - n)[:, None]
+        out = []
+        for c in channels:
+            rows = self._data[c].take(slots, axis=0)
+            out.append(np.concatenate((rows[:, oldest:], rows[:, :oldest]), axis=1))
+        if not valid.all():  # short histories: fill with the oldest valid sample
+            first = np.clip(L - n, 0, L - 1)
+            rows = np.arange(len(slots))
+            out = [np.where(valid, v, v[rows, first][:, None]) for v in out]
+        return out, valid
+
     def samples(self, slots: np.ndarray) -> np.ndarray:
         return np.minimum(self._count[slots], self.length)
 
 
+class _SlopeBasis:
+    """What a least-squares slope over the valid samples needs of the mask alone, shared by
+    every curve with that mask (the arithmetic of :func:`masked_slope`, done once)."""
+
+    def __init__(self, valid: np.ndarray, dt: float) -> None:
+        t = np.arange(valid.shape[1]) * dt
+        full = valid.all()
+        self.w = None if full else valid.astype(float)  # None: all ones
+        # the same rows give the same figures: compute each distinct mask once
+        if full:
+            masks, inverse = valid[:1], np.zeros(len(valid), dtype=np.int64)
+        else:
+            code = np.packbits(valid, axis=1)
+            _, first, inverse = np.unique(
+                code.view(np.dtype((np.void, code.shape[1]))).ravel(),
+                return_index=True,
+                return_inverse=True,
+            )
+            masks = valid[first]
+        w = masks.astype(float)
+        n = w.sum(axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t_mean = (w * t).sum(axis=1) / n
+        dt_ = t[None, :] - t_mean[:, None]
+        w_dt = w * dt_
+        den = (w * dt_**2).sum(axis=1)
+        inverse = inverse.ravel()
+        self.n, self.den = n[inverse], den[inverse]
+        self.w_dt = dt_[inverse] if full else w_dt[inverse]
+
+    def slope(self, y: np.ndarray) -> np.ndarray:
+        """Slope of each row of ``y`` [units per s]."""
+        wy = y if self.w is None else self.w * y  # 1.0 * y is y, bit for bit
+        with np.errstate(invalid="ignore", divide="ignore"):
+            y_mean = wy.sum(axis=1) / self.n
+            num = (self.w_dt * (y - y_mean[:, None])).sum(axis=1)
+            slope = num / self.den
+        return np.where(self.n >= 2, np.nan_to_num(slope), 0.0)
+
+
 def masked_slope(y: np.ndarray, valid: np.ndarray, dt: float) -> np.ndarray:
     """Least-squares slope of each row of ``y`` over its valid samples [units per s]."""
-    t = np.arange(y.shape[1]) * dt
-    w = valid.astype(float)
-    n = w.sum(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t_mean = (w * t).sum(axis=1) / n
-        y_mean = (w * y).sum(axis=1) / n
-        dt_ = t[None, :] - t_mean[:, None]
-        num = (w * dt_ * (y - y_mean[:, None])).sum(axis=1)
-        den = (w * dt_**2).sum(axis=1)
-        slope = num / den
-    return np.where(n >= 2, np.nan_to_num(slope), 0.0)
+    return _SlopeBasis(valid, dt).slope(y)
 
 
 def smooth(y: np.ndarray, samples: int) -> np.ndarray:
@@ -107,33 +160,41 @@ def smooth(y: np.ndarray, samples: int) -> np.ndarray:
 def _savgol_matrix(length: int, samples: int) -> np.ndarray:
     """The filter is linear: its matrix, from filtering the identity once (edges fitted
     as scipy's ``mode="interp"`` does)."""
+    from scipy.signal import savgol_filter
+
     return savgol_filter(np.eye(length), samples, polyorder=2, axis=0, mode="interp")
 
 
 def sign_flips(rate: np.ndarray, noise: float) -> np.ndarray:
     """Per row, how often the sign of ``rate`` flips, ignoring entries with |rate| <= noise."""
-    s = np.where(np.abs(rate) > noise, np.sign(rate), 0.0)
-    if s.shape[1] < 2:
-        return np.zeros(len(s))
-    idx = np.where(s != 0, np.arange(s.shape[1])[None, :], 0)
-    np.maximum.accumulate(idx, axis=1, out=idx)
-    filled = np.take_along_axis(s, idx, axis=1)  # last non-zero sign so far
-    return ((filled[:, 1:] * filled[:, :-1]) < 0).sum(axis=1).astype(float)
+    rows, cols = np.nonzero((np.abs(rate) > noise) & (rate != 0))  # row-major order
+    if len(rows) < 2:
+        return np.zeros(len(rate))
+    sign = rate[rows, cols] > 0
+    flip = (rows[1:] == rows[:-1]) & (sign[1:] != sign[:-1])
+    return np.bincount(rows[1:][flip], minlength=len(rate)).astype(float)
+
+
+def _row_max(a: np.ndarray) -> np.ndarray:
+    """``a.max(axis=1)`` for short rows, column by column (the same values, faster)."""
+    out = a[:, 0].copy()
+    for j in range(1, a.shape[1]):
+        np.maximum(out, a[:, j], out=out)
+    return out
 
 
 def cmetric_indicators(
     degree: np.ndarray,
-    degree_valid: np.ndarray,
     closeness: np.ndarray,
-    closeness_valid: np.ndarray,
     speed_ratio: np.ndarray,
-    speed_ratio_valid: np.ndarray,
+    valid: np.ndarray,
     dt: float,
     smoothing_samples: int,
     closeness_noise_per_s: float,
     overspeed_threshold: float,
 ) -> dict[str, np.ndarray]:
-    """CMetric's indicators over rolling windows (rows = vehicles, columns = samples).
+    """CMetric's indicators over rolling windows (rows = vehicles, columns = samples, one
+    validity mask for all three curves).
 
     - ``overtaking``: slope of degree-with-memory, i.e. new slower neighbours per second;
     - ``overspeeding``: how far the fastest sample's speed / limit exceeds the threshold
@@ -142,19 +203,22 @@ def cmetric_indicators(
     - ``lane_change``: the largest |d closeness / dt| [1/s];
     - ``weaving``: sign changes of d closeness / dt above the noise, times its mean size [1/s].
     """
-    overtaking = np.maximum(masked_slope(degree, degree_valid, dt), 0.0)
+    basis = _SlopeBasis(valid, dt)
+    overtaking = np.maximum(basis.slope(degree), 0.0)
     c = smooth(closeness, smoothing_samples)
-    trend = np.maximum(masked_slope(c, closeness_valid, dt), 0.0)
+    trend = np.maximum(basis.slope(c), 0.0)
     rate = np.diff(c, axis=1) / dt
-    rate_valid = closeness_valid[:, 1:] & closeness_valid[:, :-1]
-    rate = np.where(rate_valid, rate, 0.0)
+    rate_valid = valid[:, 1:] & valid[:, :-1]
+    if basis.w is not None:
+        rate = np.where(rate_valid, rate, 0.0)
     size = np.abs(rate)
-    lane_change = size.max(axis=1) if rate.shape[1] else np.zeros(len(c))
+    lane_change = _row_max(size) if rate.shape[1] else np.zeros(len(c))
     n_rate = rate_valid.sum(axis=1)
     mean_size = np.where(n_rate > 0, size.sum(axis=1) / np.maximum(n_rate, 1), 0.0)
     weaving = sign_flips(rate, closeness_noise_per_s) * mean_size
-    ratio = np.where(speed_ratio_valid & ~np.isnan(speed_ratio), speed_ratio, -np.inf)
-    top = ratio.max(axis=1) if ratio.shape[1] else np.full(len(ratio), -np.inf)
+    known = ~np.isnan(speed_ratio) if basis.w is None else valid & ~np.isnan(speed_ratio)
+    ratio = np.where(known, speed_ratio, -np.inf)
+    top = _row_max(ratio) if ratio.shape[1] else np.full(len(ratio), -np.inf)
     overspeeding = np.maximum(np.where(np.isfinite(top), top, 0.0) - overspeed_threshold, 0.0)
     return {
         "overtaking": overtaking,
