@@ -7,6 +7,9 @@ fast path is timed (median over steps after the window has filled); the referenc
 (brute-force neighbours, Python sets, networkx closeness) runs on the same snapshots.
 
     python tools/bench_profiles.py            # last line: ms_per_step_1000=<float>
+
+Then the closeness step alone on service-sized batches (``--batches``), at the benchmark's
+density and at four times it, in microseconds per vehicle.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import time
 import numpy as np
 
 from gameplan_sumo.behavior import BehaviorConfig, ProfileContext
-from gameplan_sumo.behavior.cmetric import CMetricProfile
+from gameplan_sumo.behavior.cmetric import CMetricProfile, closeness, neighbour_pairs
 from gameplan_sumo.behavior.reference import ReferenceCentralities
 from gameplan_sumo.model.snapshot import Snapshot
 
@@ -29,10 +32,10 @@ LANE_M = 3.2
 VEHICLES_PER_KM_LANE = 16.0  # moderate urban density
 
 
-def city(n: int, steps: int, seed: int = 0) -> list[Snapshot]:
+def city(n: int, steps: int, seed: int = 0, per_km_lane: float = VEHICLES_PER_KM_LANE):
     """``steps`` snapshots of ``n`` vehicles on a square street grid."""
     rng = np.random.default_rng(seed)
-    lanes_km = n / VEHICLES_PER_KM_LANE
+    lanes_km = n / per_km_lane
     streets = max(2, int(np.ceil(np.sqrt(lanes_km * 1000 / (2 * 4 * BLOCK_M)))))  # per direction
     length = streets * BLOCK_M
     horizontal = rng.random(n) < 0.5
@@ -78,10 +81,44 @@ def time_reference(snaps: list[Snapshot], clock=time.perf_counter) -> list[float
     return times
 
 
+def closeness_scaling(sizes: list[int], clock) -> None:
+    """The closeness step alone on batches like the service's (up to 2,000 vehicles), at the
+    benchmark's density and at a congested one: time per vehicle should not grow with n."""
+    print(
+        f"\n{'vehicles':>8}  {'veh/lane-km':>11}  {'largest comp.':>13}  {'closeness us/veh':>16}"
+    )
+    for density in (VEHICLES_PER_KM_LANE, 4 * VEHICLES_PER_KM_LANE):
+        for n in sizes:
+            times, largest = [], 0
+            for snap in city(n, 20, per_km_lane=density):
+                pairs = neighbour_pairs(snap.x_m, snap.y_m, BehaviorConfig().radius_m)
+                t0 = clock()
+                closeness(n, pairs)
+                times.append(clock() - t0)
+                largest = max(largest, _largest_component(n, pairs))
+            us = statistics.median(times) * 1e6 / n
+            print(f"{n:>8}  {density:>11.0f}  {largest:>13}  {us:>16.2f}")
+
+
+def _largest_component(n: int, pairs: np.ndarray) -> int:
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    adj = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return int(np.bincount(connected_components(adj, directed=False)[1]).max())
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 5000])
     ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument(
+        "--batches",
+        type=int,
+        nargs="*",
+        default=[500, 1000, 2000],
+        help="also time the closeness step alone at these sizes (none: skip)",
+    )
     ap.add_argument(
         "--clock",
         choices=["wall", "cpu"],
@@ -102,6 +139,8 @@ def main() -> int:
         ref = statistics.median(time_reference(snaps[:ref_steps], clock)) * 1e3
         results[n] = fast
         print(f"{n:>8}  {fast:>22.2f}  {ref:>17.1f}  {ref / fast:>7.0f}x")
+    if args.batches:
+        closeness_scaling(args.batches, clock)
     if 1000 in results:
         print(f"ms_per_step_1000={results[1000]:.3f}")
     return 0
