@@ -29,14 +29,8 @@ from .run import RunSummary, prepare_run
 from .run import run as run_prepared
 from .run.files import AUCTIONS, CONFLICTS, SUMMARY, VEHICLES
 from .run.identity import default_run_folder, scenario_digest
-from .study.compare import (
-    DEFAULT_SEEDS,
-    DEFAULT_STRATEGIES,
-    Comparison,
-    compare_sweep,
-    default_compare_folder,
-    run_compare,
-)
+from .study.compare import Comparison, compare_sweep, default_compare_folder, run_compare
+from .study.defaults import DEFAULT_SEEDS, DEFAULT_STRATEGIES
 from .study.pool import ExecutorFactory, local_executor
 from .study.sweep import load_checked_sweep, run_sweep
 

@@ -8,15 +8,19 @@ import signal
 import sys
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from .. import __version__
-from ..config.loading import load_scenario
-from ..config.schema import Scenario
 from ..model.errors import ScenarioError
-from ..run.files import SUMMARY
 from ..study.pool import ExecutorFactory, dask_executor, local_executor
+
+if TYPE_CHECKING:
+    from ..config.schema import Scenario
+
+# Imports of the library's heavier parts (SUMO, pandas, scipy, matplotlib) are made in the
+# commands that need them, so that ``--help`` and ``validate`` start quickly.
 
 EXIT_RUN_FAILED = 1
 EXIT_BAD_INPUT = 2
@@ -46,6 +50,8 @@ def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
 
 
 def load(arg: str, overrides: tuple[str, ...], **fields: object) -> Scenario:
+    from ..config.loading import load_scenario
+
     extra = [f"{k}={v}" for k, v in fields.items() if v is not None]
     try:
         return load_scenario(arg, [*overrides, *extra])
@@ -57,6 +63,8 @@ def load(arg: str, overrides: tuple[str, ...], **fields: object) -> Scenario:
 def check_writable(folder: Path, force: bool = False, what: str = "a finished run") -> None:
     """Exit 2 (creating nothing) unless ``folder`` can be created or written, and, without
     ``force``, unless it holds no finished result (``summary.json``)."""
+    from ..run.files import SUMMARY
+
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         fail(f"--out {folder}: exists and is not a folder")

@@ -7,7 +7,6 @@ from pathlib import Path
 import click
 
 from ..model.errors import ScenarioError
-from ..sumo.networks import BUNDLED, build_network
 from .common import fail, main
 
 
@@ -19,6 +18,8 @@ def networks() -> None:
 @networks.command("list")
 def networks_list() -> None:
     """List the bundled networks."""
+    from ..sumo.networks import BUNDLED
+
     width = max(map(len, BUNDLED))
     for name, source in BUNDLED.items():
         click.echo(f"{name:<{width}}  {source.description}")
@@ -35,6 +36,8 @@ def networks_list() -> None:
 )
 def networks_build(name: str | None, out_dir: Path) -> None:
     """Build NAME (or every bundled network) into a folder for netedit / sumo-gui."""
+    from ..sumo.networks import BUNDLED, build_network
+
     names = [name] if name else list(BUNDLED)
     for n in names:
         try:

@@ -12,11 +12,6 @@ import click
 
 from ..control import available_strategies
 from ..model.errors import ScenarioError
-from ..run import prepare_run
-from ..run import run as run_prepared
-from ..run.files import ERROR, FCD, SUMMARY, WATCH_CONFIG
-from ..run.identity import default_run_folder
-from ..sumo.backend import SumoStartError
 from ..sumo.binaries import binary, sumo_home
 from .common import (
     EXIT_INTERRUPTED,
@@ -119,6 +114,12 @@ def run(
     decision_service: str | None,
 ) -> None:
     """Simulate SCENARIO (a YAML file or a bundled name) and write its results."""
+    from ..run import prepare_run
+    from ..run import run as run_prepared
+    from ..run.files import ERROR, SUMMARY
+    from ..run.identity import default_run_folder
+    from ..sumo.backend import SumoStartError
+
     scn = load(scenario, overrides, strategy=strategy, seed=seed)
     if gui or attach_port is not None:
         backend = "traci"
@@ -201,6 +202,9 @@ def run(
 @override_option
 def validate(scenario: str, overrides: tuple[str, ...], allow_option_override: bool) -> None:
     """Check SCENARIO (schema, network, junctions, demand, SUMO options) without running it."""
+    from ..run import prepare_run
+    from ..sumo.backend import SumoStartError
+
     scn = load(scenario, overrides)
     try:
         prep = prepare_run(scn, allow_option_override=allow_option_override)
@@ -228,6 +232,8 @@ def show(scenario: str, overrides: tuple[str, ...]) -> None:
 def watch(folder: Path, print_only: bool) -> None:
     """Watch a run again in sumo-gui: its recorded trajectories (run --fcd) replayed by
     SUMO's tools/fcdReplay.py on the run's network. Vehicles appear as moving points."""
+    from ..run.files import FCD, WATCH_CONFIG
+
     if not (folder / FCD).is_file() or not (folder / WATCH_CONFIG).is_file():
         fail(f"{folder}: no {FCD} (run the scenario again with --fcd)")
     home = sumo_home()

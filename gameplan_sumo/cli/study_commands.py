@@ -4,24 +4,12 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
-from ..config.bundled import resolve_scenario
 from ..model.errors import ScenarioError
-from ..run.files import SUMMARY, SWEEP_RUNS
-from ..study.compare import (
-    DEFAULT_SEEDS,
-    DEFAULT_STRATEGIES,
-    compare_sweep,
-    default_compare_folder,
-    run_compare,
-)
-from ..study.network_map import draw_network_map
-from ..study.profile_eval import evaluate
-from ..study.report import write_report
-from ..study.sweep import SweepInterrupted, load_checked_sweep, run_sweep
-from ..sumo.backend import SumoStartError
+from ..study.defaults import DEFAULT_SEEDS, DEFAULT_STRATEGIES
 from .common import (
     EXIT_INTERRUPTED,
     EXIT_RUN_FAILED,
@@ -34,6 +22,9 @@ from .common import (
     set_option,
 )
 
+if TYPE_CHECKING:
+    from ..study.sweep import SweepInterrupted
+
 
 def _sweep_progress(bar):
     def progress(done: int, failed: int, total: int) -> None:
@@ -44,6 +35,8 @@ def _sweep_progress(bar):
 
 
 def _interrupted(exc: SweepInterrupted, out_dir: Path) -> None:
+    from ..run.files import SWEEP_RUNS
+
     fail(f"{exc}; {out_dir / SWEEP_RUNS} has them, --resume runs the rest", EXIT_INTERRUPTED)
 
 
@@ -96,6 +89,10 @@ def compare(
     table (collisions, conflicts, deadlocks, delay, arrivals, throughput, defections,
     welfare) with 95 % intervals and paired tests against the baseline; write compare.md,
     compare.csv, compare.png and compare_junctions.csv (per junction, arm - baseline)."""
+    from ..study.compare import compare_sweep, default_compare_folder, run_compare
+    from ..study.sweep import SweepInterrupted
+    from ..sumo.backend import SumoStartError
+
     names = [s.strip() for s in strategies.split(",") if s.strip()]
     signal_values = [s.strip() for s in (signals or "").split(",") if s.strip()]
     scn = load(scenario, overrides)
@@ -149,6 +146,9 @@ def sweep(
     Exit code 1 if any run failed (each failure is recorded with its error); Ctrl-C stops
     the runs, keeps the finished ones in runs.parquet, and --resume completes the sweep.
     """
+    from ..run.files import SWEEP_RUNS
+    from ..study.sweep import SweepInterrupted, load_checked_sweep, run_sweep
+
     try:
         spec = load_checked_sweep(sweep_file)
     except ScenarioError as exc:
@@ -178,6 +178,9 @@ def sweep(
 def report(folder: Path) -> None:
     """Tables (numeric CSV and Markdown with captions), paired comparisons against gameplan,
     and plots of a sweep (or of one run's folder), into FOLDER/report/."""
+    from ..run.files import SUMMARY, SWEEP_RUNS
+    from ..study.report import write_report
+
     if not (folder / SWEEP_RUNS).is_file() and not (folder / SUMMARY).is_file():
         fail(f"{folder}: neither a sweep (runs.parquet) nor a finished run (summary.json)")
     written = write_report(folder)
@@ -211,6 +214,8 @@ def report(folder: Path) -> None:
 def map_command(run_dir: Path, metric: str, against: Path | None, out: Path | None) -> None:
     """A map of one run's network, coloured by METRIC (a PNG); with --against, by the
     difference RUN_DIR - AGAINST on a diverging scale centred at 0."""
+    from ..study.network_map import draw_network_map
+
     try:
         click.echo(str(draw_network_map(run_dir, metric, out, against)))
     except ScenarioError as exc:
@@ -247,6 +252,10 @@ def profile_eval(
     Writes OUT/profile_eval.json (ROC AUC and Spearman per scenario and profile, 95 % CI
     across seeds), OUT/scores.parquet and OUT/zeta_by_class.png.
     """
+    from ..config.bundled import resolve_scenario
+    from ..study.profile_eval import evaluate
+    from ..sumo.backend import SumoStartError
+
     try:
         paths = [resolve_scenario(s) for s in scenarios]
     except ScenarioError as exc:

@@ -30,9 +30,6 @@ from .pool import ExecutorFactory
 from .sweep import check_runs, content_key, run_sweep
 from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, comparisons, summary_long
 
-DEFAULT_STRATEGIES = ("sumo", "gameplan")
-#: Seeds 1..N by default: the crossing's compare takes about a minute on 2 cores.
-DEFAULT_SEEDS = 5
 #: The per-junction table beside ``compare.csv``.
 JUNCTION_TABLE = "compare_junctions.csv"
 #: The figures of the table, in this order (those a scenario has no value for are left out).
