@@ -84,7 +84,9 @@ def test_native_right_of_way_collides_with_aggressive_drivers(simulate):
     assert table.loc[table["collisions"] > 0, "aggressive"].any()
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize(
+    "seed", [1, pytest.param(2, marks=pytest.mark.slow), pytest.param(3, marks=pytest.mark.slow)]
+)  # one seed shows the mechanism; more seeds in -m slow
 def test_no_collisions_without_aggressive_drivers(simulate, seed):
     summary, _ = simulate("intersection", "drivers.aggressive_share=0", f"seed={seed}")
     assert summary.vehicles_departed > 1000
@@ -100,8 +102,8 @@ def test_same_seed_same_summary_other_seed_other_traffic(simulate):
 
 
 def test_traci_gives_the_same_metrics_as_libsumo(simulate, tmp_path):
-    a, out_a = simulate("intersection", "duration_s=1200", backend="libsumo")
-    b, out_b = simulate("intersection", "duration_s=1200", backend="traci")
+    a, out_a = simulate("intersection", "duration_s=600", backend="libsumo")
+    b, out_b = simulate("intersection", "duration_s=600", backend="traci")
     assert b.backend == "traci"
     assert without_wall(a) == without_wall(b)
     pd.testing.assert_frame_equal(

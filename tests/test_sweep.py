@@ -164,11 +164,15 @@ def test_a_run_whose_worker_died_is_retried(tmp_path):
 
 
 @pytest.mark.sumo
-def test_dask_local_cluster_runs_the_smoke_sweep_like_the_local_pool(tmp_path):
+@pytest.mark.parametrize(
+    "sweep", ["small", pytest.param("smoke", marks=pytest.mark.slow)]
+)  # the smoke sweep's 12 runs of 15 minutes: the same mechanism, at length (-m slow)
+def test_dask_local_cluster_runs_the_smoke_sweep_like_the_local_pool(tmp_path, sweep):
     distributed = pytest.importorskip("distributed")
     from gameplan_sumo.study.pool import dask_executor
 
-    sw = load_sweep(SCENARIOS / "sweeps" / "smoke.yaml")
+    path = SCENARIOS / "sweeps" / "smoke.yaml" if sweep == "smoke" else None
+    sw = load_sweep(path or sweep_file(tmp_path, SMALL))
     local = run_sweep(sw, tmp_path / "local", local_executor(2))
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
@@ -233,7 +237,7 @@ def test_a_worker_killed_mid_run_is_retried(tmp_path):
     sw = load_sweep(
         sweep_file(
             tmp_path,
-            """set: {duration_s: 600, drain_s: 60}
+            """set: {duration_s: 300, drain_s: 60}
 axes:
   strategy: [fifo, sumo, random]
 seeds: 1

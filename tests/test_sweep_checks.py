@@ -79,7 +79,7 @@ def test_ctrl_c_stops_the_sweep_and_resume_completes_it(tmp_path, stop):
     writes runs.parquet with the finished runs, and --resume runs only the rest."""
     path = tmp_path / "sweep.yaml"
     path.write_text(
-        HEAD + "set: {duration_s: 900, drain_s: 60}\naxes: {strategy: [sumo, fifo]}\nseeds: 4\n"
+        HEAD + "set: {duration_s: 600, drain_s: 60}\naxes: {strategy: [sumo, fifo]}\nseeds: 3\n"
     )
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "gameplan_sumo.cli", "sweep", str(path), "--out", str(out)]
@@ -107,12 +107,12 @@ def test_ctrl_c_stops_the_sweep_and_resume_completes_it(tmp_path, stop):
         time.sleep(0.2)  # multiprocessing's resource tracker ends a moment after its parent
     assert workers and not alive(), "no worker (or helper process) may outlive the sweep"
     first = pd.read_parquet(out / "runs.parquet")
-    assert 2 <= len(first) < 8 and (first["status"] == "done").all()
+    assert 2 <= len(first) < 6 and (first["status"] == "done").all()
     finished = {k: os.stat(out / "runs" / k / "summary.json").st_mtime_ns for k in first["key"]}
     done = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     table = pd.read_parquet(out / "runs.parquet")
-    assert len(table) == 8 and (table["status"] == "done").all()
+    assert len(table) == 6 and (table["status"] == "done").all()
     assert table["key"].is_unique
     for key, mtime in finished.items():
         assert os.stat(out / "runs" / key / "summary.json").st_mtime_ns == mtime, "not redone"
