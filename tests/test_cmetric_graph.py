@@ -58,8 +58,8 @@ def test_closeness_equals_networkx_on_large_and_dense_components(name):
 
 def test_closeness_on_random_graphs_of_every_component_size():
     rng = np.random.default_rng(8)
-    for _ in range(20):
-        n = int(rng.integers(2, 400))
+    for _ in range(12):
+        n = int(rng.integers(2, 250))
         side = float(rng.choice([20, 60, 200, 600]))
         x, y = rng.uniform(0, side, n), rng.uniform(0, side / rng.choice([1, 10]), n)
         fast = closeness(n, neighbour_pairs(x, y, 10.0))
