@@ -117,3 +117,14 @@ def test_windows_of_several_channels_equal_one_at_a_time():
 def test_bit_counts_without_numpy_2():
     words = np.array([0, 1, 3, 2**40 + 7, 2**63, 2**64 - 1], dtype=np.uint64)
     assert graph._popcount_bytes(words).tolist() == [bin(int(w)).count("1") for w in words]
+
+
+def test_window_slots_follow_the_vehicles_present():
+    win = RollingWindow(3, ("a",), capacity=2)
+    first, gone = win.align(("x", "y", "x"))
+    assert first[0] == first[2] != first[1] and gone == [], "an id given twice gets one slot"
+    again, gone = win.align(("y", "z"))
+    assert gone == [first[0]] and again[0] == first[1], "x left, y keeps its slot"
+    assert again[1] == first[0], "z reuses the slot x freed"
+    assert win.align(("y", "z"))[1] == []
+    assert win.align(())[1] == again.tolist(), "everyone left"

@@ -35,9 +35,9 @@ class RollingWindow:
         slot_of = self._slot
         got = list(map(slot_of.get, ids))
         new = got.count(None)
+        present = set(ids)
         gone: list[int] = []
-        if len(got) - new < len(slot_of):  # some tracked vehicles are not in ids (unique)
-            present = set(ids)
+        if len(got) - new < len(slot_of) or len(present) < len(ids):  # some have left
             gone = [slot_of.pop(vid) for vid in [v for v in slot_of if v not in present]]
             for slot in gone:
                 self._count[slot] = 0
@@ -45,8 +45,10 @@ class RollingWindow:
         if new:
             for k, vid in enumerate(ids):
                 if got[k] is None:
-                    slot = self._free.pop() if self._free else self._grow()
-                    slot_of[vid] = slot
+                    slot = slot_of.get(vid)  # an id given twice gets one slot
+                    if slot is None:
+                        slot = self._free.pop() if self._free else self._grow()
+                        slot_of[vid] = slot
                     got[k] = slot
         return np.array(got, dtype=np.int64), gone
 
