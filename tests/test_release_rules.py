@@ -3,6 +3,7 @@ is not let go until it has changed lanes, and does not block anyone meanwhile.""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -113,13 +114,32 @@ def test_a_vehicle_on_its_way_in_does_not_block_one_that_is_past_before_it_can_a
     state = JunctionState(BOX)
     # b needs at most ~3.6 s to be past: its rear 2 m beyond its crossing (5 m), from 1 m
     # before the stop line at 2 m/s2 from standstill (a car): 1 + 5 + 2 + 5 = 13 m
-    assert WAITING.clear_s(5.0) == pytest.approx(3.606, abs=1e-3)
+    assert BOX.clear_after_m(1, 0) == 7.0
+    assert WAITING.clear_s(7.0) == pytest.approx(3.606, abs=1e-3)
     truck = Candidate("t", "S_0", 1, "N_0", to_stop_line_m=1.0, length_m=12.0)
-    assert truck.clear_s(5.0) == pytest.approx(6.325, abs=1e-3), "a long one: 1 m/s2, 20 m"
+    assert truck.clear_s(7.0) == pytest.approx(6.325, abs=1e-3), "a long one: 1 m/s2, 20 m"
     far = (0, -205.0, 5.0, 10.0)  # front 200 m before the stop line at 10 m/s: >= 6.6 s away
     near = (0, -35.0, 5.0, 10.0)  # front 30 m out: 2.3 s away at the earliest
     assert not state.blocked(1, [far], WAITING, margin_s=1.0)
     assert state.blocked(1, [near], WAITING, margin_s=1.0)
+
+
+def test_a_turn_is_no_faster_than_its_path_allows_and_may_wait_at_its_internal_stop():
+    # from the stop line at 12 m/s into a turn limited to 5 m/s: no faster than 4 m/s in it
+    turning = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=1.0, speed_m_s=12.0, box_speed_m_s=5.0)
+    assert turning.clear_s(7.0) == pytest.approx(13.0 / 4.0)
+    straight = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=1.0, speed_m_s=12.0)
+    assert straight.clear_s(7.0) < 1.1
+    # it may wait with its front 9 m in: a crossing its rear passes before that is bounded,
+    # one it must pass its stop for is not
+    waits = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=1.0, stop_in_box_m=9.0)
+    assert waits.clear_s(3.0) < math.inf
+    assert waits.clear_s(7.0) == math.inf
+    # a released vehicle that may still wait at its internal stop does not clear "first"
+    state = JunctionState(dataclasses.replace(BOX, internal_stop_m=((0, 6.0),)))
+    fast = (0, -4.0, 5.0, 15.0)  # front 1 m past the line, stop at 6 m, clear at 10 m
+    assert state.blocked(1, [fast], WAITING, margin_s=1.0)
+    assert not JunctionState(BOX).blocked(1, [(0, 1.0, 5.0, 15.0)], WAITING, margin_s=1.0)
 
 
 def test_an_agent_may_go_before_a_conflicting_one_ahead_only_if_it_holds_it_up_in_no_case():

@@ -4,7 +4,7 @@ never held, only slowed to open a gap, and joined only through a gap (pure)."""
 from __future__ import annotations
 
 from ..model.commands import Command, SetSpeed
-from ..model.network import CLEAR_MARGIN_M, JunctionModel
+from ..model.network import JunctionModel
 from ..model.snapshot import Snapshot
 from .settings import ControlConfig
 from .state import Mover
@@ -81,23 +81,22 @@ class FlowingTraffic:
         of ``others``, meet the vehicle let go on ``link``?"""
         v = float(snap.speed_m_s[i])
         foes = [o for o in others if link is not None and model.conflict(link, o)]
-        crossings = [(model.crossing_at_m(link, o), model.crossing_at_m(o, link)) for o in foes]
-        if (
-            mover is not None
-            and crossings
-            and all(a is not None and b is not None for a, b in crossings)
-        ):
+        crossings = [(model.crossing_at_m(link, o), model.clear_after_m(link, o), o) for o in foes]
+        if mover is not None and crossings and all(a is not None for a, _, _ in crossings):
             if v < STANDING_M_S:
                 return False  # standing in a queue; set off, it stops for one on the junction
             margin = self.settings.clearance_margin_s
-            at_mine = [a for a, _ in crossings]
-            at_its = [b for _, b in crossings]
-            if mover.clear_s(max(at_mine)) + margin < earliest_flowing_s(
-                to_stop_line_m + min(at_its), v
-            ):
+            its = [(model.crossing_at_m(o, link), model.clear_after_m(o, link)) for o in foes]
+            if any(b is None for b, _ in its):
+                return True
+            my_clear = max(c for _, c, _ in crossings if c is not None)
+            its_at = min(b for b, _ in its if b is not None)
+            if mover.clear_s(my_clear) + margin < earliest_flowing_s(to_stop_line_m + its_at, v):
                 return False  # past the crossing before it can get there
-            its_rear = to_stop_line_m + max(at_its) + CLEAR_MARGIN_M + snap.length_of(i)
-            return its_rear / max(v, 0.1) + margin >= mover.reach_s(min(at_mine))
+            its_clear = max(c for _, c in its if c is not None)
+            its_rear = to_stop_line_m + its_clear + snap.length_of(i)
+            my_at = min(a for a, _, _ in crossings if a is not None)
+            return its_rear / max(v, 0.1) + margin >= mover.reach_s(my_at)
         gap = self.settings.merge_gap_s
         return arrives_s[0] - gap < to_stop_line_m / max(v, 0.1) < arrives_s[1] + gap
 

@@ -10,10 +10,11 @@ and one entry in :func:`default_rules`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from ..model.network import CLEAR_MARGIN_M, JunctionModel
+from ..model.network import JunctionModel, Link
 from ..model.snapshot import DEFAULT_LENGTH_M, Snapshot
 from .box import BoxGuard
 from .chain import ShortApproaches
@@ -44,6 +45,36 @@ class Candidate:
     to_stop_line_m: float = 0.0
     speed_m_s: float = 0.0
     length_m: float = DEFAULT_LENGTH_M
+    #: The speed limit on its path through the box [m/s] and where along the path it may
+    #: wait inside the box [m] (inf: not known / none).
+    box_speed_m_s: float = math.inf
+    stop_in_box_m: float = math.inf
+
+    @staticmethod
+    def of(
+        v: str,
+        i: int,
+        snap: Snapshot,
+        model: JunctionModel,
+        move: Link | None,
+        stop_line_m: dict[str, float],
+    ) -> Candidate:
+        """Held agent ``v`` (snapshot index ``i``) taking ``move`` at ``model``."""
+        lane = snap.lane[i]
+        if move is None:
+            return Candidate(v, lane, None, "")
+        return Candidate(
+            v,
+            lane,
+            move.index,
+            move.to_lane,
+            move.from_lane == lane or model.fed_by(lane) is not None,
+            stop_line_m[lane] - float(snap.lane_pos_m[i]),
+            float(snap.speed_m_s[i]),
+            snap.length_of(i),
+            model.box_speed_m_s(move.index),
+            model.internal_stop_at_m(move.index),
+        )
 
     def reach_s(self, into_box_m: float) -> float:
         """The least time its front needs to get ``into_box_m`` [m] past the stop line [s]."""
@@ -53,13 +84,16 @@ class Candidate:
         """The least and the most time it may take to get near the stop line (within
         ``NEAR_STOP_LINE_M``), once let go [s]: when it can be in a gap's way."""
         d, v = max(0.0, self.to_stop_line_m - NEAR_STOP_LINE_M), self.speed_m_s
-        return earliest_s(d, v), latest_s(d, v, self.length_m)
+        return earliest_s(d, v), latest_s(d, v, self.length_m, self.box_speed_m_s)
 
-    def clear_s(self, into_box_m: float) -> float:
-        """The most time its rear needs to get ``CLEAR_MARGIN_M`` past ``into_box_m`` [m]
-        beyond the stop line, once let go [s]."""
-        d = self.to_stop_line_m + into_box_m + CLEAR_MARGIN_M + self.length_m
-        return latest_s(d, self.speed_m_s, self.length_m)
+    def clear_s(self, clear_at_m: float) -> float:
+        """The most time its rear needs to get past ``clear_at_m`` [m] along its path beyond
+        the stop line, once let go [s]; inf where it may wait at its internal stop first
+        with its rear not yet past."""
+        if clear_at_m + self.length_m > self.stop_in_box_m:
+            return math.inf
+        d = self.to_stop_line_m + clear_at_m + self.length_m
+        return latest_s(d, self.speed_m_s, self.length_m, self.box_speed_m_s)
 
 
 @dataclass
@@ -167,13 +201,11 @@ class ClearJunction:
             return True
         if not model.conflict(c.link, ahead.link):
             return False
-        at_c, at_ahead = (
-            model.crossing_at_m(c.link, ahead.link),
-            model.crossing_at_m(ahead.link, c.link),
-        )
-        if at_c is None or at_ahead is None:
+        clear_c = model.clear_after_m(c.link, ahead.link)
+        at_ahead = model.crossing_at_m(ahead.link, c.link)
+        if clear_c is None or at_ahead is None:
             return True
-        return c.clear_s(at_c) + margin_s >= ahead.reach_s(at_ahead)
+        return c.clear_s(clear_c) + margin_s >= ahead.reach_s(at_ahead)
 
 
 @dataclass(frozen=True)

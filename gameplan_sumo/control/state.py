@@ -12,7 +12,7 @@ from typing import Protocol
 
 from ..model.network import JunctionModel
 from .auction import AuctionResult
-from .timing import earliest_s
+from .timing import MIN_SHARE_OF_LIMIT, earliest_s
 
 #: Where a released vehicle is: (how far along its movement's path its rear is [m], its
 #: length [m], its speed [m/s]).
@@ -26,7 +26,7 @@ class Mover(Protocol):
 
     def reach_s(self, into_box_m: float) -> float: ...
 
-    def clear_s(self, into_box_m: float) -> float: ...
+    def clear_s(self, clear_at_m: float) -> float: ...
 
 
 #: A vehicle not on the junction yet, or where it is not known: it blocks every foe.
@@ -124,11 +124,17 @@ class JunctionState:
                 continue
             if candidate is not None and rear > -math.inf:
                 at_b, at_a = model.crossing_at_m(link, a), model.crossing_at_m(a, link)
-                clear_a = model.clear_after_m(a, link)
-                if at_b is not None and at_a is not None and clear_a is not None:
-                    first = (clear_a - rear) / max(speed, 0.1) + margin_s < candidate.reach_s(at_b)
+                clear_a, clear_b = model.clear_after_m(a, link), model.clear_after_m(link, a)
+                if at_b is not None and at_a is not None and clear_a is not None and clear_b:
                     front = rear + length
-                    after = front < at_a and candidate.clear_s(at_b) + margin_s < earliest_s(
+                    # it clears the crossing first (not if it may wait at its internal stop
+                    # before it has), at no less than its speed or the path's limit allows
+                    may_wait = front < model.internal_stop_at_m(a) < clear_a + length
+                    slowest = max(min(speed, MIN_SHARE_OF_LIMIT * model.box_speed_m_s(a)), 0.1)
+                    first = not may_wait and (
+                        clear_a - rear
+                    ) / slowest + margin_s < candidate.reach_s(at_b)
+                    after = front < at_a and candidate.clear_s(clear_b) + margin_s < earliest_s(
                         at_a - front, speed
                     )
                     if first or after:

@@ -293,18 +293,8 @@ class TurnController:
         model, jid, gridlock = j.model, j.model.id, self.gridlock
         candidates, move_of = {}, {}
         for v in pending:
-            lane = snap.lane[leads[v]]
             move = move_of[v] = self.network.movement_of(jid, snap, leads[v])
-            if move is None:
-                candidates[v] = Candidate(v, lane, None, "")
-                continue
-            on_its_lane = move.from_lane == lane or model.fed_by(lane) is not None
-            i = leads[v]
-            to_stop = self.network.stop_line_m[lane] - float(snap.lane_pos_m[i])
-            speed = float(snap.speed_m_s[i])
-            candidates[v] = Candidate(
-                v, lane, move.index, move.to_lane, on_its_lane, to_stop, speed, snap.length_of(i)
-            )
+            candidates[v] = Candidate.of(v, leads[v], snap, model, move, self.network.stop_line_m)
         if gridlock.dissolving:  # its exits go first
             pending.sort(
                 key=lambda v: not gridlock.leaves(candidates[v].lane, candidates[v].exit_lane)

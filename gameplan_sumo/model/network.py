@@ -117,10 +117,18 @@ class JunctionModel:
     path_offsets: tuple[tuple[str, int, float], ...] = ()
     #: (link index, length of its path through the box [m]).
     path_length_m: tuple[tuple[int, float], ...] = ()
-    #: (a, b, distance along a's path [m]) for paths that cross: where a crosses b. A vehicle
-    #: on movement a whose rear is ``CLEAR_MARGIN_M`` past it no longer blocks movement b.
-    #: Other conflicting pairs (merges): until its front has left the box.
+    #: (a, b, distance along a's path [m]) for paths that cross: where a vehicle on a starts
+    #: to block b (its front there touches a vehicle on b). Other conflicting pairs (merges):
+    #: a vehicle blocks until its front has left the box.
     crossing_m: tuple[tuple[int, int, float], ...] = ()
+    #: (a, b, distance along a's path [m]): where a's rear no longer blocks b (not given: the
+    #: crossing point of ``crossing_m`` and ``CLEAR_MARGIN_M``).
+    crossing_clear_m: tuple[tuple[int, int, float], ...] = ()
+    #: (link index, the lowest speed limit on its path through the box [m/s]).
+    path_speed_m_s: tuple[tuple[int, float], ...] = ()
+    #: (link index, distance along its path [m]) where a vehicle may wait inside the box (an
+    #: internal junction: a turn waiting for oncoming traffic), its front at that point.
+    internal_stop_m: tuple[tuple[int, float], ...] = ()
 
     def link_for(self, lane: str, next_edge: str) -> Link | None:
         """The movement of a vehicle on ``lane`` heading for ``next_edge``: the link from its
@@ -226,7 +234,32 @@ class JunctionModel:
         """How far along ``a``'s path a vehicle's rear must be to no longer block ``b`` [m]
         (None: they do not cross)."""
         at = self._crossing.get((a, b))
-        return None if at is None else min(self._path_length.get(a, math.inf), at + CLEAR_MARGIN_M)
+        if at is None:
+            return None
+        clear = self._crossing_clear.get((a, b), at + CLEAR_MARGIN_M)
+        return min(self._path_length.get(a, math.inf), clear)
+
+    def box_speed_m_s(self, link: int | None) -> float:
+        """The lowest speed limit on movement ``link``'s path through the box [m/s] (inf:
+        not known)."""
+        return math.inf if link is None else self._path_speed.get(link, math.inf)
+
+    def internal_stop_at_m(self, link: int | None) -> float:
+        """How far along movement ``link``'s path a vehicle may wait inside the box [m] (inf:
+        it has no internal stop, or not known)."""
+        return math.inf if link is None else self._internal_stop.get(link, math.inf)
+
+    @functools.cached_property
+    def _crossing_clear(self) -> dict[tuple[int, int], float]:
+        return {(a, b): at for a, b, at in self.crossing_clear_m}
+
+    @functools.cached_property
+    def _path_speed(self) -> dict[int, float]:
+        return dict(self.path_speed_m_s)
+
+    @functools.cached_property
+    def _internal_stop(self) -> dict[int, float]:
+        return dict(self.internal_stop_m)
 
     @functools.cached_property
     def _path_lanes(self) -> dict[str, tuple[int, float]]:

@@ -65,6 +65,11 @@ def explicit_junction(spec: JunctionSpec, field: str) -> JunctionModel:
         path_offsets=tuple((p.lane, p.link, p.offset_m) for p in spec.path_lanes),
         path_length_m=tuple((int(k), length) for k, length in spec.path_length_m),
         crossing_m=tuple((c.a, c.b, c.at_m) for c in spec.crossings),
+        crossing_clear_m=tuple(
+            (c.a, c.b, c.clear_m) for c in spec.crossings if c.clear_m is not None
+        ),
+        path_speed_m_s=tuple((int(k), v) for k, v in spec.path_speed_m_s),
+        internal_stop_m=tuple((int(k), at) for k, at in spec.internal_stops),
     )
 
 

@@ -134,12 +134,14 @@ class PathLaneSpec(BaseModel):
 
 
 class CrossingSpec(BaseModel):
-    """Two crossing movements: ``a``'s path crosses ``b``'s ``at_m`` from its start."""
+    """Two crossing movements: a vehicle on ``a`` blocks ``b`` from ``at_m`` along its path
+    (its front there) until its rear is ``clear_m`` along it (default: ``at_m`` + 2 m)."""
 
     model_config = STRICT
     a: int = Field(ge=0, le=100_000)
     b: int = Field(ge=0, le=100_000)
     at_m: float = Field(ge=0, le=100_000)
+    clear_m: float | None = Field(None, ge=0, le=100_000)
 
 
 class LinkSpec(BaseModel):
@@ -177,6 +179,14 @@ class JunctionSpec(BaseModel):
         default=[], max_length=4096
     )
     crossings: list[CrossingSpec] = Field(default=[], max_length=100_000)
+    #: [link, the lowest speed limit on its path through the box, m/s].
+    path_speed_m_s: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
+        default=[], max_length=4096
+    )
+    #: [link, where along its path a vehicle may wait inside the box, m].
+    internal_stops: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
+        default=[], max_length=4096
+    )
 
 
 class Registration(BaseModel):

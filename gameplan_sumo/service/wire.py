@@ -120,5 +120,10 @@ def junction_to_json(j: JunctionModel) -> dict:
             {"lane": lane, "link": link, "offset_m": at} for lane, link, at in j.path_offsets
         ],
         "path_length_m": [[link, length] for link, length in j.path_length_m],
-        "crossings": [{"a": a, "b": b, "at_m": at} for a, b, at in j.crossing_m],
+        "crossings": [
+            {"a": a, "b": b, "at_m": at, "clear_m": j.clear_after_m(a, b)}
+            for a, b, at in j.crossing_m
+        ],
+        "path_speed_m_s": [[link, v] for link, v in j.path_speed_m_s],
+        "internal_stops": [[link, at] for link, at in j.internal_stop_m],
     }
