@@ -13,7 +13,7 @@ from gameplan_sumo.control import ControlConfig
 from gameplan_sumo.control.rules import Candidate, OnItsLane, ReleasePass, objection
 from gameplan_sumo.control.state import JunctionState
 from gameplan_sumo.control.turns import TurnController
-from gameplan_sumo.model.commands import HoldAtStopLine, Release
+from gameplan_sumo.model.commands import CommandRefused, HoldAtStopLine, Release
 from gameplan_sumo.model.network import JunctionModel, Link
 
 from .conftest import make_snapshot
@@ -152,3 +152,53 @@ def test_an_agent_may_go_before_a_conflicting_one_ahead_only_if_it_holds_it_up_i
     assert not ClearJunction().allows(walk, WAITING), "a, let go now, would meet b"
     walk.ahead = [far_ahead]
     assert ClearJunction().allows(walk, WAITING), "a cannot get there before b is past"
+
+
+def _refused_u(bids: dict[str, float], first: list, then: list) -> list:
+    """A controller on J: ``first`` seen (every hold placed), u's hold refused (too close to
+    brake: an uncontrolled arrival), then the commands for ``then``."""
+    ctl = TurnController(
+        {"J": J}, FixedBids(bids), "fixed", ControlConfig(), True, np.random.default_rng(0)
+    )
+    cmds = ctl.decide(make_snapshot(0, first))
+    hold_u = next(c for c in cmds if isinstance(c, HoldAtStopLine) and c.vehicle == "u")
+    ctl.note_refused([CommandRefused(hold_u, "too close to brake")], 0.0)
+    return ctl.decide(make_snapshot(1, then))
+
+
+def test_an_unheld_arrival_queued_behind_a_held_vehicle_blocks_nobody_until_it_can_go():
+    # u turns left from W_1 (crossing s's movement); far out, every vehicle gets a hold
+    far = [("lead", "W_1", 90.0, 10.0, "N"), ("u", "W_1", 80.0, 10.0, "N")]
+    far.append(("s", "S_0", 60.0, 10.0, "N2"))
+    # queued behind the held lead, u cannot reach the junction before it: s goes
+    near = [("lead", "W_1", 149.0, 0.0, "N"), ("u", "W_1", 140.0, 2.0, "N")]
+    cmds = _refused_u({"s": 9.0, "lead": 1.0}, far, [*near, ("s", "S_0", 149.0, 0.0, "N2")])
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["s"]
+    # first on its lane, u is on its way in: s waits for it
+    cmds = _refused_u(
+        {"s": 9.0},
+        far[1:],
+        [("u", "W_1", 145.0, 5.0, "N"), ("s", "S_0", 149.0, 0.0, "N2")],
+    )
+    assert not [c for c in cmds if isinstance(c, Release)], "u blocks s"
+
+
+def test_the_watchdog_never_forces_a_vehicle_into_one_standing_across_its_path():
+    ctl = TurnController(
+        {"X": BOX},
+        FixedBids({"a": 9.0, "b": 1.0}),
+        "fixed",
+        ControlConfig(watchdog_s=5.0),
+        True,
+        np.random.default_rng(0),
+    )
+    first = [("a", "W_0", 149.0, 0.0, "E"), ("b", "S_0", 149.0, 0.0, "N")]
+    released = [c.vehicle for c in ctl.decide(make_snapshot(0, first)) if isinstance(c, Release)]
+    assert released == ["a"]
+    # a stops in the box across b's path (its rear 4 m along, short of clearing it at 10 m)
+    for t in range(1, 12):
+        cmds = ctl.decide(make_snapshot(t, [("a", ":X_0_0", 9.0, 0.0), first[1]]))
+        assert not [c for c in cmds if isinstance(c, Release)], f"forced into a at {t} s"
+    # once a is out of the way, the watchdog may force b
+    cmds = ctl.decide(make_snapshot(12, [("a", ":X_0_0", 15.0, 0.0), first[1]]))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["b"]

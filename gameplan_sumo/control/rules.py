@@ -116,10 +116,12 @@ class ReleasePass:
     #: A vehicle in the box lets a crossing movement go if it clears the crossing this long
     #: before the other can reach it [s].
     margin_s: float = 1.0
+    #: Released vehicles queued behind a held one on their approach: they block nobody yet.
+    queued: frozenset[str] = frozenset()
 
     def occupancy(self, lane: str) -> list[Taken]:
         """Movements taken on the junction, as seen by an agent on ``lane``."""
-        return self.state.occupancy(self.where, lane)
+        return self.state.occupancy(self.where, lane, self.queued)
 
     @property
     def model(self) -> JunctionModel:

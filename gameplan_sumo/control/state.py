@@ -93,10 +93,17 @@ class JunctionState:
         comes onto: they are ahead of it)."""
         return [link for link, *_ in self.occupancy({}, lane)]
 
-    def occupancy(self, where: dict[str, Occupant], lane: str = "") -> list[Taken]:
+    def occupancy(
+        self, where: dict[str, Occupant], lane: str = "", queued: frozenset[str] = frozenset()
+    ) -> list[Taken]:
         """Like :meth:`busy`, each movement with where its vehicle is (``where``; not on the
-        junction yet where unknown)."""
-        out = [(link, *where.get(v, _NOT_ON_IT)) for v, link in self.released.items()]
+        junction yet where unknown), leaving out the ``queued`` ones (behind a held vehicle
+        on their approach, they cannot get there before it)."""
+        out = [
+            (link, *where.get(v, _NOT_ON_IT))
+            for v, link in self.released.items()
+            if v not in queued
+        ]
         for links, _, onto in self.committed.values():
             if onto != lane:
                 out += [(link, *_NOT_ON_IT) for link in links]

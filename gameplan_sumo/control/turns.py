@@ -299,12 +299,14 @@ class TurnController:
             pending.sort(
                 key=lambda v: not gridlock.leaves(candidates[v].lane, candidates[v].exit_lane)
             )
+        where, queued = self._rears(j, snap, on_lanes)
         walk = ReleasePass(
             j,
             snap,
             on_lanes,
             self.concurrent,
-            where=self._rears(j, snap),
+            where=where,
+            queued=queued,
             margin_s=self.settings.clearance_margin_s,
         )
         for v in pending:
@@ -335,35 +337,49 @@ class TurnController:
             cmds.append(SetSpeed(v, -1.0))
         return cmds
 
-    def _rears(self, j: JunctionState, snap: Snapshot) -> dict[str, Occupant]:
+    def _rears(
+        self, j: JunctionState, snap: Snapshot, on_lanes: dict[str, list[int]]
+    ) -> tuple[dict[str, Occupant], frozenset[str]]:
         """Released vehicles at ``j`` -> (how far along their path their rear is, their
-        length) [m], their speed [m/s]."""
-        if not j.released or not j.model.path_length_m:
-            return {}
-        where, model, out = self._where, j.model, {}
+        length) [m], their speed [m/s]; and those queued behind a held vehicle on their
+        approach (one whose hold was refused, say): they cannot get there before it."""
+        if not j.released:
+            return {}, frozenset()
+        where, model, out, queued = self._where, j.model, {}, set()
+        pos_of = snap.lane_pos_m
         for v, link in list(j.released.items()):
             i = where.get(v)
             if i is None:
                 continue
-            taken = model.path_link(snap.lane[i])
+            lane, pos = snap.lane[i], float(pos_of[i])
+            if any(pos_of[k] > pos and snap.ids[k] in j.held for k in on_lanes.get(lane, ())):
+                queued.add(v)
+                continue
+            if not model.path_length_m:
+                continue
+            taken = model.path_link(lane)
             if taken is not None and taken != link:
                 # it changed lanes after its release: it blocks what it really crosses
                 link = j.released[v] = taken
             if link is not None:
-                lane, pos, length = snap.lane[i], float(snap.lane_pos_m[i]), snap.length_of(i)
+                length = snap.length_of(i)
                 rear = model.rear_progress_m(link, lane, pos, length)
                 if rear == -math.inf and self.network.junction_of.get(lane) == j.model.id:
                     rear = pos - self.network.stop_line_m[lane] - length  # on its way in
                 out[v] = (rear, length, float(snap.speed_m_s[i]))
-        return out
+        return out, frozenset(queued)
 
     def _watchdog(
         self, j: JunctionState, walk: ReleasePass, pending: list[Candidate], now: float
     ) -> list[Command]:
-        """Nothing moved for ``watchdog_s``: the first held agent with room behind goes."""
+        """Nothing moved for ``watchdog_s``: the first held agent with room behind goes, but
+        not into a vehicle standing or moving on the junction across its path."""
         aside = [r for r in self.rules if r.stands_aside]
         for c in pending:
-            if c.vehicle in j.held and objection(aside, walk, c) is None:
+            on_it = [t for t in walk.occupancy(c.lane) if t[1] > -math.inf]
+            if c.vehicle not in j.held or j.blocked(c.link, on_it):
+                continue
+            if objection(aside, walk, c) is None:
                 return self._go(j, c.vehicle, c.link, now, forced=True)
         return []
 
