@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..behavior import INDICATORS, available_profiles
 from ..behavior.bids import BID_MEMORY_MODES
 from ..control import available_strategies
-from ..drivers.settings import TRIGGERS
+from ..drivers.settings import TRIGGERS, check_driver_settings
 from ..model.errors import ScenarioError
 from .schema import SCHEMA_VERSION, Scenario
 from .units import parse_speed
@@ -155,6 +155,7 @@ def check_values(s: Scenario) -> None:
     need(dr.speed_dev >= 0, "drivers.speed_dev", f"must be >= 0, got {dr.speed_dev}")
     need(0 <= dr.strategic_share <= 1, "drivers.strategic_share", "must be in [0, 1]")
     need(dr.strategic_range_m >= 0, "drivers.strategic_range_m", "must be >= 0")
+    check_driver_settings(s.strategy, dr)
     i = s.incentive
     need(
         i.trigger in TRIGGERS,

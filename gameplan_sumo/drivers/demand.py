@@ -17,7 +17,14 @@ import pandas as pd
 from ..model.errors import ScenarioError
 from ..model.network import NetworkModel
 from ..model.seeds import SeedPlan
-from .population import Driver, draw_drivers, individualise
+from .population import (
+    Driver,
+    deploy,
+    draw_drivers,
+    individualise,
+    match_rule_breaking,
+    redraw_junction_risk,
+)
 from .settings import DemandConfig, DriversConfig
 
 #: SUMO's vehicle class of a vType that names none (and of SUMO's default type).
@@ -136,9 +143,7 @@ def plan_vehicles(
         drivers = [drv for n in sizes for drv in draw_drivers(int(n), driver_rng, share, count)]
     else:
         drivers = draw_drivers(len(trips), driver_rng, share, count)
-    drivers = individualise(
-        drivers, seeds.rng("styles"), population.style_noise, population.strategic_share
-    )
+    drivers = finish_drivers(drivers, population, seeds)
     width = max(1, len(str(len(trips) - 1)))
     vehicles = []
     for k, ((depart, src, episode), driver) in enumerate(zip(trips, drivers, strict=True)):
@@ -149,6 +154,24 @@ def plan_vehicles(
             )
         )
     return vehicles
+
+
+def finish_drivers(
+    drivers: list[Driver], population: DriversConfig, seeds: SeedPlan
+) -> list[Driver]:
+    """Drawn drivers made individual: junction risk drawn apart from v (if so set), each
+    one's own style noise and strategy, partial deployment, the matched-compliance
+    baseline's rule breakers. Each step has its own random stream and draws only when its
+    setting is not the default, so the other steps' numbers never shift."""
+    p = population
+    if p.junction_risk == "independent":
+        drivers = redraw_junction_risk(drivers, seeds.rng("junction-risk"))
+    drivers = individualise(drivers, seeds.rng("styles"), p.style_noise, p.strategic_share)
+    if p.commandable_share < 1.0:
+        drivers = deploy(drivers, seeds.rng("deployment"), p.commandable_share)
+    if p.sumo_rule_breaking is not None:
+        drivers = match_rule_breaking(drivers, seeds.rng("rule-breaking"), p.sumo_rule_breaking)
+    return drivers
 
 
 def vtype_id(vehicle_id: str) -> str:
@@ -168,6 +191,8 @@ GROUND_TRUTH_COLUMNS = (
     "aggressive",
     "valuation",
     "strategic",
+    "commandable",
+    "breaks_sumo_rules",
 )
 
 
@@ -188,6 +213,8 @@ def ground_truth_frame(vehicles: list[PlannedVehicle]) -> pd.DataFrame:
             "aggressive": d.aggressive if d else False,
             "valuation": d.valuation if d else float("nan"),
             "strategic": d.strategic if d else False,
+            "commandable": d.commandable if d else True,
+            "breaks_sumo_rules": d.breaks_sumo_rules if d else None,
         }
         row.update({f"style_{k}": val for k, val in d.vtype_params.items()} if d else {})
         rows.append(row)
@@ -206,9 +233,7 @@ def _given_vehicles(
     drivers = draw_drivers(
         len(cars), seeds.rng("drivers"), population.aggressive_share, population.aggressive_count
     )
-    drivers = individualise(
-        drivers, seeds.rng("styles"), population.style_noise, population.strategic_share
-    )
+    drivers = finish_drivers(drivers, population, seeds)
     driver_of = dict(zip((t.id for t in cars), drivers, strict=True))
     return [
         PlannedVehicle(

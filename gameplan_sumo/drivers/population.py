@@ -98,6 +98,12 @@ class Driver:
     color: str = field(repr=False, default="")
     #: Acts aggressive on the approach to a controlled junction to win its auction.
     strategic: bool = False
+    #: The controller can command its vehicle (``drivers.commandable_share``); if not, it
+    #: drives by SUMO's rules and keeps its junction risk, seen but never commanded.
+    commandable: bool = True
+    #: Matched-compliance baseline only (``drivers.sumo_rule_breaking``): it breaks SUMO's
+    #: rules (keeps its junction risk); None: no such baseline in this run.
+    breaks_sumo_rules: bool | None = None
 
     @property
     def aggressive(self) -> bool:
@@ -160,3 +166,50 @@ def individualise(
         )
         for k, d in enumerate(drivers)
     ]
+
+
+#: The style parameters that make up a driver's junction risk (what a complier gives up:
+#: ``model.commands.SetJunctionRisk``).
+JUNCTION_RISK_PARAMS = ("jmIgnoreFoeProb", "jmIgnoreJunctionFoeProb", "impatience")
+CLASSES = {c.name: c for c in (CONSERVATIVE, AGGRESSIVE)}
+
+
+def redraw_junction_risk(drivers: list[Driver], rng: np.random.Generator) -> list[Driver]:
+    """``drivers.junction_risk: independent``: each driver's junction risk is its class's at
+    a uniform draw of its own within the class's valuation range, not at its v (one draw
+    per driver from ``rng``; classes, valuations and every other parameter unchanged)."""
+    u = rng.random(len(drivers))
+    out = []
+    for d, ui in zip(drivers, u, strict=True):
+        cls = CLASSES[d.driver_class]
+        lo, hi = cls.valuation_range
+        at = cls.vtype_params(lo + float(ui) * (hi - lo))
+        risk = {k: at[k] for k in JUNCTION_RISK_PARAMS if k in at}
+        out.append(dataclasses.replace(d, vtype_params={**d.vtype_params, **risk}))
+    return out
+
+
+def deploy(drivers: list[Driver], rng: np.random.Generator, share: float) -> list[Driver]:
+    """Partial deployment: each driver's vehicle commandable with probability ``share``."""
+    commandable = rng.random(len(drivers)) < share
+    return [
+        dataclasses.replace(d, commandable=bool(c))
+        for d, c in zip(drivers, commandable, strict=True)
+    ]
+
+
+def match_rule_breaking(
+    drivers: list[Driver], rng: np.random.Generator, rates: dict[str, float]
+) -> list[Driver]:
+    """Matched-compliance baseline under SUMO's rules: a driver of class c breaks the rules
+    with probability ``rates[c]`` (0 for a class not named) and keeps its junction risk;
+    every other driver's junction risk is zeroed, as a complier's is under control."""
+    u = rng.random(len(drivers))
+    out = []
+    for d, ui in zip(drivers, u, strict=True):
+        breaks = bool(ui < rates.get(d.driver_class, 0.0))
+        params = d.vtype_params
+        if not breaks:
+            params = {k: 0.0 if k in JUNCTION_RISK_PARAMS else x for k, x in params.items()}
+        out.append(dataclasses.replace(d, vtype_params=params, breaks_sumo_rules=breaks))
+    return out

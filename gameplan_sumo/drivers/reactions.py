@@ -42,7 +42,7 @@ from ..model.snapshot import Snapshot
 from .demand import vtype_id
 from .population import Driver
 from .settings import IncentiveConfig
-from .triggers import Perception, make_trigger
+from .triggers import Perception, hazard_weights, make_trigger
 
 #: How much faster a strategic driver drives on the approach (speed factor multiplier).
 STRATEGIC_SPEEDUP = 1.35
@@ -98,8 +98,16 @@ class Drivers:
         self._drivers = {
             vid: _Driver(d.valuation, d.vtype_params, d.strategic) for vid, d in drivers.items()
         }
+        #: Partial deployment: vehicles the controller cannot command. They drive by SUMO's
+        #: rules with their own junction risk: never made compliers, never held, never defect.
+        self.uncommandable = frozenset(vid for vid, d in drivers.items() if not d.commandable)
         self.settings = settings
         self.trigger = make_trigger(settings)
+        #: vehicle -> the factor standing for v in its hazard (``incentive.hazard_shape``).
+        self._weight = hazard_weights(
+            {vid: (d.driver_class, d.valuation) for vid, d in drivers.items()},
+            settings.hazard_shape,
+        )
         self.rng = rng
         self.step_length_s = step_length_s
         self.zones = zones
@@ -131,8 +139,11 @@ class Drivers:
         lanes = controller.controlled_lanes
         for v, lane in zip(snap.ids, snap.lane, strict=True):
             if lane in lanes and v not in self.complying and v in self._drivers:
+                if v in self.uncommandable:
+                    continue
                 self.complying.add(v)
-                cmds.append(SetJunctionRisk(v, vtype_id(v), 0.0, 0.0, 0.0))
+                if self.settings.complier_risk == "zeroed":
+                    cmds.append(SetJunctionRisk(v, vtype_id(v), 0.0, 0.0, 0.0))
         if len(self.complying) > 4 * max(len(snap.ids), 64):  # forget vehicles that left
             self.complying &= set(snap.ids)
         return cmds
@@ -191,7 +202,7 @@ class Drivers:
             order = controller.turn_order(jid)
             for v in controller.held_agents(jid):
                 d = self._drivers.get(v)
-                if d is None:
+                if d is None or v in self.uncommandable:
                     continue  # not one of our drivers (e.g. a vehicle from an extra route file)
                 if d.waiting_since is None:
                     d.waiting_since = now
@@ -201,7 +212,13 @@ class Drivers:
                     if v in order:
                         d.ranked_ahead.update(order[: order.index(v)])
                     envied = any(self._oracle_valuation(u) < d.valuation for u in d.ranked_ahead)
-                seen = Perception(d.valuation, now - d.waiting_since, len(d.overtaken_by), envied)
+                seen = Perception(
+                    d.valuation,
+                    now - d.waiting_since,
+                    len(d.overtaken_by),
+                    envied,
+                    None if self.settings.hazard_shape == "proportional" else self._weight[v],
+                )
                 rates[v] = (jid, self.trigger.rate_per_s(seen), seen)
         return rates
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from ..model.errors import ScenarioError
+
 
 @dataclass(frozen=True)
 class DemandConfig:
@@ -47,6 +49,19 @@ class DriversConfig:
     strategic_share: float = 0.0
     #: How far before the control zone strategic drivers start acting [m].
     strategic_range_m: float = 150.0
+    #: How a driver's junction risk (jmIgnoreFoeProb, jmIgnoreJunctionFoeProb, impatience)
+    #: is drawn within its class: ``by-valuation`` (interpolated at its own v, like every
+    #: other style parameter) or ``independent`` (at a uniform draw of its own within the
+    #: class's range, independent of v).
+    junction_risk: Literal["by-valuation", "independent"] = "by-valuation"
+    #: Partial deployment: share of vehicles the controller can command (the others are
+    #: seen by its sensors but drive by SUMO's rules; their holds count as refused).
+    commandable_share: float = 1.0
+    #: Matched-compliance baseline, for ``strategy: sumo`` only: class -> share of that
+    #: class's drivers who break SUMO's rules (keep their junction risk for the trip); the
+    #: others' junction risk is zeroed, as a complier's is under control. null: everybody
+    #: keeps it (SUMO's own rules, as measured). See docs: "Matched-compliance baseline".
+    sumo_rule_breaking: dict[str, float] | None = None
 
 
 #: Names of the defection triggers (``drivers/triggers.py``).
@@ -55,7 +70,8 @@ TRIGGERS = ("impatience", "unfairness", "envy-oracle")
 
 @dataclass(frozen=True)
 class IncentiveConfig:
-    """Defection model of the simulated drivers (``compliance: incentive``), see
+    """How the simulated drivers react to a controller: the defection model (``compliance:
+    incentive``) and what compliers keep of their risk, see
     ``gameplan_sumo/drivers/triggers.py`` and ``reactions.py``."""
 
     #: What makes a held driver break form: ``impatience`` (its own valuation and wait),
@@ -64,6 +80,7 @@ class IncentiveConfig:
     trigger: str = "impatience"
     #: Rate scale [1/s]: impatience: base * v * wait / wait_scale_s; unfairness:
     #: base * v * (vehicles seen jumping the queue); envy-oracle: base * v * (1 + wait / wait_scale_s).
+    #: (v: the driver's own valuation, or what ``hazard_shape`` puts in its place.)
     base_rate_per_s: float = 0.01
     #: Waiting time over which the impatience (and envy-oracle) hazard grows by one base rate [s].
     wait_scale_s: float = 10.0
@@ -71,3 +88,37 @@ class IncentiveConfig:
     #: SUMO's right-of-way checks with its own style's jmIgnore* and impatience, as under
     #: SUMO's own rules) or ``blind`` (speed mode 55: ignores every foe; an ablation).
     hazard: Literal["own-junction-model", "blind"] = "own-junction-model"
+    #: How the hazard depends on the driver's own valuation v: ``proportional`` (a factor
+    #: v), ``none`` (a factor mean(v) over the run's drivers: the same mean rate, v-free)
+    #: or ``class`` (the mean v of the driver's class in the run: v-free within a class).
+    hazard_shape: Literal["proportional", "none", "class"] = "proportional"
+    #: What a driver who complies with the controller keeps of its junction risk (in both
+    #: compliance modes): ``zeroed`` (jmIgnore* and impatience set to 0 on a controlled
+    #: approach) or ``kept`` (it may still misjudge a foe once released, as under SUMO's
+    #: own rules).
+    complier_risk: Literal["zeroed", "kept"] = "zeroed"
+
+
+def check_driver_settings(strategy: str, drivers: DriversConfig) -> None:
+    """Range and consistency checks of the factors above; ScenarioError naming the key."""
+    share = drivers.commandable_share
+    if not 0.0 <= share <= 1.0:
+        raise ScenarioError(f"drivers.commandable_share: must be in [0, 1], got {share}")
+    breaking = drivers.sumo_rule_breaking
+    if breaking is None:
+        return
+    if strategy != "sumo":
+        raise ScenarioError(
+            "drivers.sumo_rule_breaking: only for strategy sumo (the matched-compliance "
+            f"baseline); under {strategy!r} held drivers defect by incentive.trigger"
+        )
+    for name, rate in breaking.items():
+        key = f"drivers.sumo_rule_breaking.{name}"
+        if name not in DRIVER_CLASSES:
+            raise ScenarioError(f"{key}: unknown driver class (known: {', '.join(DRIVER_CLASSES)})")
+        if not 0.0 <= rate <= 1.0:
+            raise ScenarioError(f"{key}: must be in [0, 1], got {rate}")
+
+
+#: Names of the driver classes (``drivers/population.py``).
+DRIVER_CLASSES = ("conservative", "aggressive")

@@ -11,6 +11,7 @@ hidden information (``uses_hidden_information``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -29,6 +30,13 @@ class Perception:
     overtaken_by: int
     #: envy-oracle only: was a driver with a lower hidden valuation ranked ahead of it?
     envied: bool = False
+    #: The factor that stands for v in its hazard (``incentive.hazard_shape``; see
+    #: :func:`hazard_weights`); None: its own valuation (``proportional``).
+    weight: float | None = None
+
+    @property
+    def hazard_weight(self) -> float:
+        return self.valuation if self.weight is None else self.weight
 
 
 class Trigger(Protocol):
@@ -50,7 +58,7 @@ class Impatience:
     uses_hidden_information: bool = False
 
     def rate_per_s(self, p: Perception) -> float:
-        return self.base_rate_per_s * p.valuation * p.waited_s / self.wait_scale_s
+        return self.base_rate_per_s * p.hazard_weight * p.waited_s / self.wait_scale_s
 
 
 @dataclass(frozen=True)
@@ -63,7 +71,7 @@ class Unfairness:
     uses_hidden_information: bool = False
 
     def rate_per_s(self, p: Perception) -> float:
-        return self.base_rate_per_s * p.valuation * p.overtaken_by
+        return self.base_rate_per_s * p.hazard_weight * p.overtaken_by
 
 
 @dataclass(frozen=True)
@@ -80,7 +88,22 @@ class EnvyOracle:
     def rate_per_s(self, p: Perception) -> float:
         if not p.envied:
             return 0.0
-        return self.base_rate_per_s * p.valuation * (1.0 + p.waited_s / self.wait_scale_s)
+        return self.base_rate_per_s * p.hazard_weight * (1.0 + p.waited_s / self.wait_scale_s)
+
+
+def hazard_weights(drivers: dict[str, tuple[str, float]], shape: str) -> dict[str, float]:
+    """Vehicle -> the factor that stands for v in its hazard, from vehicle -> (class, v):
+    ``proportional``: its own v; ``none``: the mean v of all ``drivers`` (the same mean
+    rate, independent of any one driver's v); ``class``: the mean v of its class."""
+    if shape == "proportional":
+        return {vid: v for vid, (_, v) in drivers.items()}
+    if shape not in ("none", "class"):
+        raise ValueError(f"unknown hazard shape {shape!r} (known: proportional, none, class)")
+    groups: dict[str, list[float]] = {}
+    for cls, v in drivers.values():
+        groups.setdefault(cls if shape == "class" else "", []).append(v)
+    means = {g: math.fsum(vs) / len(vs) for g, vs in groups.items()}  # order-free sum
+    return {vid: means[cls if shape == "class" else ""] for vid, (cls, _) in drivers.items()}
 
 
 def make_trigger(settings: IncentiveConfig) -> Trigger:

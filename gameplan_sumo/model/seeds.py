@@ -13,7 +13,16 @@ from typing import Literal
 
 import numpy as np
 
-Stream = Literal["traffic", "drivers", "control", "humans", "styles"]
+Stream = Literal[
+    "traffic",
+    "drivers",
+    "control",
+    "humans",
+    "styles",
+    "junction-risk",
+    "deployment",
+    "rule-breaking",
+]
 
 #: stream -> its child slot of the scenario seed (never reuse or renumber a slot).
 STREAM_SLOTS: dict[str, int] = {
@@ -22,6 +31,9 @@ STREAM_SLOTS: dict[str, int] = {
     "control": 2,  # controller: tie-breaks, random bids, wallets
     "humans": 3,  # simulated drivers' reactions: defections
     "styles": 4,  # each driver's own style around its class's; strategic drivers
+    "junction-risk": 5,  # drivers.junction_risk: independent: each driver's own risk draw
+    "deployment": 6,  # drivers.commandable_share: which vehicles the controller can command
+    "rule-breaking": 7,  # drivers.sumo_rule_breaking: who breaks SUMO's rules
 }
 
 
