@@ -6,6 +6,7 @@ import numpy as np
 
 from ..behavior import make_profile
 from ..behavior.bids import BidMemory
+from . import oracle  # noqa: F401 - registers the labelled ablation ``oracle``
 from .bidding import Bidder, EconomicBids, FifoBids, ProfileBids, RandomBids
 from .registry import StrategyContext, register_strategy
 from .turns import TurnController

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..control.events import TurnOrderControl
+from ..control.oracle import ReadsHiddenValuations
 from ..model.agents import ActiveAgentIndex, JunctionTraffic
 from ..model.commands import (
     Command,
@@ -222,10 +223,23 @@ class Drivers:
                 rates[v] = (jid, self.trigger.rate_per_s(seen), seen)
         return rates
 
+    def hidden_valuation(self, vehicle: str) -> float | None:
+        """Another driver's hidden valuation (None: no simulated driver). The one audited
+        read of ground truth on behalf of someone else: the envy-oracle trigger's, and the
+        oracle strategy's once :meth:`connect` has handed it over."""
+        other = self._drivers.get(vehicle)
+        return other.valuation if other is not None else None
+
+    def connect(self, controller: object) -> None:
+        """Hand :meth:`hidden_valuation` to a controller that declares it reads hidden
+        information (the ``oracle`` ablation); any other controller is handed nothing."""
+        if isinstance(controller, ReadsHiddenValuations) and controller.uses_hidden_information:
+            controller.connect_valuations(self.hidden_valuation)
+
     def _oracle_valuation(self, vehicle: str) -> float:
         """Another driver's hidden valuation: for the envy-oracle ablation only."""
-        other = self._drivers.get(vehicle)
-        return other.valuation if other is not None else math.inf
+        v = self.hidden_valuation(vehicle)
+        return math.inf if v is None else v
 
     def _defect(self, snap: Snapshot, controller: TurnOrderControl) -> list[Command]:
         now, cmds = snap.time_s, []

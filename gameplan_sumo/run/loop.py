@@ -237,6 +237,7 @@ def _build_controller(
         defect=s.compliance == "incentive",
         strategic_range_m=s.drivers.strategic_range_m,
     )
+    drivers.connect(controller)  # hands hidden valuations to the labelled oracle ablation only
     return controller, drivers
 
 
