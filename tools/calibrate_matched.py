@@ -1,0 +1,89 @@
+"""Calibrate the matched-compliance SUMO baseline (``drivers.sumo_rule_breaking``) from
+controlled runs on calibration seeds (never a study's evaluation seeds).
+
+Runs SCENARIO (with ``--set`` overrides, e.g. one factorial cell) under each controlled
+``--strategies`` with ``compliance: incentive`` on ``--seeds``, one run at a time, notes
+which vehicles defected (the controller's ``defected`` junction entries), and prints per
+class r_c = distinct defectors of class c / departed drivers of class c, pooled over every
+run (``gameplan_sumo/drivers/matching.py`` says why per vehicle and per class), and the
+``--set`` that gives the matched baseline. ``--out FILE`` also writes them as JSON with the
+command and the commit.
+
+    python tools/calibrate_matched.py intersection --set demand.mode=episode \\
+        --strategies gameplan,fifo,random --seeds 101 102 103 --out matched.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+from gameplan_sumo.config import load_scenario
+from gameplan_sumo.drivers.matching import matched_rates
+from gameplan_sumo.run import prepare_run, run
+from gameplan_sumo.run.loop import in_process_controller
+
+
+def defectors_of_run(scenario: str, overrides: list[str], out: Path) -> tuple[pd.DataFrame, set]:
+    """One controlled run: its ground truth per vehicle and the vehicles that defected."""
+    built = []
+
+    def keep(name, ctx):
+        built.append(in_process_controller(name, ctx))
+        return built[-1]
+
+    run(prepare_run(load_scenario(scenario, overrides)), out, make_controller=keep)
+    entries = built[0].events.entries if built and built[0] is not None else []
+    vehicles = pd.read_parquet(out / "vehicles.parquet")
+    return vehicles, {e.vehicle for e in entries if e.how == "defected"}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("scenario")
+    ap.add_argument("--set", dest="overrides", action="append", default=[])
+    ap.add_argument("--strategies", default="gameplan,fifo,random,economic")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[101, 102, 103, 104, 105])
+    ap.add_argument("--out", type=Path)
+    args = ap.parse_args()
+    frames, defectors = [], set()
+    with tempfile.TemporaryDirectory(prefix="calibrate-matched-") as tmp:
+        for strategy in args.strategies.split(","):
+            for seed in args.seeds:
+                tag = f"{strategy}-{seed}"
+                overrides = [
+                    *args.overrides,
+                    f"strategy={strategy}",
+                    "compliance=incentive",
+                    f"seed={seed}",
+                ]
+                vehicles, broke = defectors_of_run(args.scenario, overrides, Path(tmp) / tag)
+                frames.append(vehicles.assign(run=tag))
+                defectors |= {f"{tag}/{v}" for v in broke}
+                print(f"{tag}: {len(broke)} defectors", file=sys.stderr)
+    rates = matched_rates(pd.concat(frames, ignore_index=True), defectors)
+    flow = "{" + ", ".join(f"{c}: {r:g}" for c, r in rates.items()) + "}"
+    print(json.dumps(rates))
+    print(f"--set 'strategy=sumo' --set 'drivers.sumo_rule_breaking={flow}'")
+    if args.out:
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
+        ).stdout.strip()
+        record = {
+            "rates": rates,
+            "commit": commit,
+            "command": shlex.join(["python", *sys.argv]),
+            "runs": len(frames),
+        }
+        args.out.write_text(json.dumps(record, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
