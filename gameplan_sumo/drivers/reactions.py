@@ -41,6 +41,7 @@ from ..model.commands import (
 )
 from ..model.snapshot import Snapshot
 from .demand import vtype_id
+from .deployment import Deployment
 from .population import Driver
 from .settings import IncentiveConfig
 from .triggers import Perception, hazard_weights, make_trigger
@@ -101,7 +102,8 @@ class Drivers:
         }
         #: Partial deployment: vehicles the controller cannot command. They drive by SUMO's
         #: rules with their own junction risk: never made compliers, never held, never defect.
-        self.uncommandable = frozenset(vid for vid, d in drivers.items() if not d.commandable)
+        self.deployment = Deployment(frozenset(v for v, d in drivers.items() if not d.commandable))
+        self.uncommandable = self.deployment.uncommandable
         self.settings = settings
         self.trigger = make_trigger(settings)
         #: vehicle -> the factor standing for v in its hazard (``incentive.hazard_shape``).

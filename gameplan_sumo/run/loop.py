@@ -27,7 +27,7 @@ from ..control.deadlock import DeadlockDetector
 from ..control.events import RefusalAware, TurnOrderControl
 from ..control.registry import Controller
 from ..drivers.demand import ground_truth_frame
-from ..drivers.reactions import Drivers
+from ..drivers.reactions import Deployment, Drivers
 from ..model.agents import ActiveAgentIndex
 from ..model.commands import CommandRefused
 from ..model.snapshot import Snapshot
@@ -255,6 +255,7 @@ def _simulate(
         sim.set_speed_limit(prep.network.normal_edges, s.speed_limit_m_s)
     zones = ActiveAgentIndex(prep.network.junctions.values(), s.control.zone_length_m)
     controller, drivers = _build_controller(prep, make_controller, zones)
+    deployment = Deployment.of(prep.vehicles)  # who the controller sees but cannot command
     detector = DeadlockDetector(
         prep.network.junctions,
         s.deadlock_standstill_s,
@@ -276,12 +277,12 @@ def _simulate(
         for observer in observers:
             observer.observe(snap)
         if controller is not None:
-            commands = controller.decide(snap)
+            commands, withheld = deployment.split(controller.decide(snap))
             if drivers is not None and isinstance(controller, TurnOrderControl):
                 commands += drivers.step(snap, controller)
             refused = sim.apply(commands)
-            if refused and isinstance(controller, RefusalAware):
-                controller.note_refused(refused, snap.time_s)
+            if (refused or withheld) and isinstance(controller, RefusalAware):
+                controller.note_refused(refused + withheld, snap.time_s)
             state.refused += refused
         t = snap.time_s
         if progress is not None and step % 200 == 0:
