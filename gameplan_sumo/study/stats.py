@@ -9,13 +9,16 @@ tests on common seeds.
 
 Every strategy of a sweep cell runs on the same seeds (the same demand and drivers), so
 strategies are compared pairwise per seed: Wilcoxon signed-rank on the per-seed
-differences, Holm-corrected across the comparisons of one family.
+differences, Holm-corrected across the comparisons of one family (``holm_family``: a
+study's whole family, every cell and metric at once). Rare counts (collisions) are also
+compared by an exact conditional test with a rate-ratio interval (``rate_ratio``), and
+episode rates have an exact Clopper-Pearson interval (``clopper_pearson``) beside Wilson's.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -154,3 +157,74 @@ def holm(p_values: Sequence[float]) -> list[float]:
         running = max(running, min(1.0, (m - rank) * p[i]))
         out[i] = running
     return out.tolist()
+
+
+def holm_family(p_values: Mapping[Hashable, float]) -> dict[Hashable, float]:
+    """Holm adjustment across a study's whole family of tests (every cell, metric and
+    comparison at once, not within one cell): test -> adjusted p (nan stays nan)."""
+    keys = list(p_values)
+    return dict(zip(keys, holm([p_values[k] for k in keys]), strict=True))
+
+
+def clopper_pearson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Exact (Clopper-Pearson) interval of a proportion k / n ((nan, nan) for n = 0)."""
+    if n <= 0:
+        return math.nan, math.nan
+    alpha = 1 - confidence
+    low = 0.0 if k <= 0 else float(stats.beta.ppf(alpha / 2, k, n - k + 1))
+    high = 1.0 if k >= n else float(stats.beta.ppf(1 - alpha / 2, k + 1, n - k))
+    return low, high
+
+
+@dataclass(frozen=True)
+class RateRatio:
+    """Rate ratio (count_a / exposure_a) / (count_b / exposure_b) of two pooled Poisson
+    counts, with its exact conditional interval and two-sided p value."""
+
+    ratio: float
+    ci_low: float
+    ci_high: float
+    p_value: float
+    count_a: int
+    count_b: int
+
+    def format(self, digits: int = 2) -> str:
+        """``ratio [low, high] (p …)`` for a table cell."""
+        if math.isnan(self.ratio):
+            return "n/a (no events)"
+        return (
+            f"{self.ratio:.{digits}f} [{self.ci_low:.{digits}f}, {self.ci_high:.{digits}f}]"
+            f" (p {self.p_value:.3f})"
+        )
+
+
+def rate_ratio(
+    count_a: int,
+    exposure_a: float,
+    count_b: int,
+    exposure_b: float,
+    confidence: float = CONFIDENCE,
+) -> RateRatio:
+    """Exact conditional comparison of two Poisson rates (for rare counts: collisions).
+
+    Given n = count_a + count_b events, count_a ~ Binomial(n, pi) with
+    pi = exposure_a * R / (exposure_a * R + exposure_b) for rate ratio R: the two-sided
+    exact binomial test of R = 1 (pi0 = exposure_a / (exposure_a + exposure_b)), and the
+    Clopper-Pearson interval of pi mapped to R = pi / (1 - pi) * exposure_b / exposure_a.
+    Pooled over seeds (the pairing of common seeds is not used). No event at all: ratio
+    nan, interval (0, inf), p 1."""
+    if exposure_a <= 0 or exposure_b <= 0:
+        raise ValueError(f"exposures must be > 0, got {exposure_a} and {exposure_b}")
+    a, b = round(count_a), round(count_b)
+    n = a + b
+    if n == 0:
+        return RateRatio(math.nan, 0.0, math.inf, 1.0, a, b)
+    scale = exposure_b / exposure_a
+    p = float(stats.binomtest(a, n, exposure_a / (exposure_a + exposure_b)).pvalue)
+    low, high = clopper_pearson(a, n, confidence)
+
+    def to_ratio(pi: float) -> float:
+        return math.inf if pi >= 1 else pi / (1 - pi) * scale
+
+    ratio = math.inf if b == 0 else (a / exposure_a) / (b / exposure_b)
+    return RateRatio(ratio, to_ratio(low), to_ratio(high), min(1.0, p), a, b)
