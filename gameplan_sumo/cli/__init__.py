@@ -5,7 +5,7 @@ SUMO option, output folder), reported in one line before anything is simulated o
 130 interrupted.
 """
 
-from . import misc_commands, run_commands, study_commands
+from . import misc_commands, run_commands, study_commands, verify_command
 from .common import EXIT_BAD_INPUT, EXIT_RUN_FAILED, main
 
 __all__ = [
@@ -15,4 +15,5 @@ __all__ = [
     "misc_commands",
     "run_commands",
     "study_commands",
+    "verify_command",
 ]
