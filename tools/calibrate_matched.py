@@ -2,7 +2,8 @@
 controlled runs on calibration seeds (never a study's evaluation seeds).
 
 Runs SCENARIO (with ``--set`` overrides, e.g. one factorial cell) under each controlled
-``--strategies`` with ``compliance: incentive`` on ``--seeds``, one run at a time, notes
+``--strategies`` arm (``gameplan@max-speed-ratio``: GamePlan with that profile) with
+``compliance: incentive`` on ``--seeds``, one run at a time, notes
 which vehicles defected (the controller's ``defected`` junction entries), and prints per
 class r_c = distinct defectors of class c / departed drivers of class c, pooled over every
 run (``gameplan_sumo/drivers/matching.py`` says why per vehicle and per class), and the
@@ -49,17 +50,23 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scenario")
     ap.add_argument("--set", dest="overrides", action="append", default=[])
-    ap.add_argument("--strategies", default="gameplan,fifo,random,economic")
+    ap.add_argument(
+        "--strategies",
+        default="gameplan,gameplan@max-speed-ratio,oracle,fifo,random,economic",
+        help="controlled arms, comma-separated; STRATEGY@PROFILE sets behavior.profile",
+    )
     ap.add_argument("--seeds", type=int, nargs="+", default=[101, 102, 103, 104, 105])
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
     frames, defectors = [], set()
     with tempfile.TemporaryDirectory(prefix="calibrate-matched-") as tmp:
-        for strategy in args.strategies.split(","):
+        for arm in args.strategies.split(","):
+            strategy, _, profile = arm.partition("@")
             for seed in args.seeds:
-                tag = f"{strategy}-{seed}"
+                tag = f"{arm}-{seed}"
                 overrides = [
                     *args.overrides,
+                    *([f"behavior.profile={profile}"] if profile else []),
                     f"strategy={strategy}",
                     "compliance=incentive",
                     f"seed={seed}",
