@@ -3,19 +3,23 @@ who games the auction.
 
 This module knows the hidden valuations; the controller never sees it. Each driver decides
 from its own data and what it perceives (``triggers.Perception``); only the labelled
-``envy-oracle`` ablation compares hidden valuations.
+``envy-oracle`` ablation compares hidden valuations, and only the labelled ``oracle``
+strategy is handed them (``Drivers.connect``), through the same lookup.
 
 - **Complying** (both compliance modes): a driver who reaches a controlled junction follows
   the controller: it waits when held, goes when released, and takes no junction-model
   gambles there (its ``jmIgnoreFoeProb``, ``jmIgnoreJunctionFoeProb`` and impatience are set
-  to 0 from the moment it is seen on a controlled approach). Under full compliance every
-  collision is therefore a controller failure.
+  to 0 from the moment it is seen on a controlled approach; ``incentive.complier_risk:
+  kept`` leaves them). Under full compliance with zeroed risk every collision is therefore a
+  controller failure. A vehicle the controller cannot command (``drivers.commandable_share``)
+  is never a complier, a held driver or a defector: it drives by SUMO's rules.
 - **Breaking form** (``compliance: incentive``): while held as an active agent, a driver
   breaks form at the hazard rate of the scenario's trigger (``incentive.trigger``). It then
   ignores the hold and drives with its own SUMO junction model again (its style's
   jmIgnore* and impatience, SUMO's right-of-way checks on: ``incentive.hazard:
   own-junction-model``), or blind (speed mode 55, the ablation ``blind``). Whether that
-  ends in a collision is for SUMO's physics and collision check to decide.
+  ends in a collision is for SUMO's physics and collision check to decide. How the hazard
+  depends on the driver's own v is ``incentive.hazard_shape``.
 - **Strategic drivers** (``drivers.strategic_share``): conservative drivers who speed up on
   the approach to a controlled junction (``strategic_range_m`` before its control zone), so
   that their profile looks aggressive when the auction reads it, and calm down in the zone.
