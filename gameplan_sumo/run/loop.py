@@ -27,7 +27,7 @@ from ..control.deadlock import DeadlockDetector
 from ..control.events import RefusalAware, TurnOrderControl
 from ..control.registry import Controller
 from ..drivers.demand import ground_truth_frame
-from ..drivers.reactions import Drivers
+from ..drivers.reactions import Deployment, Drivers
 from ..model.agents import ActiveAgentIndex
 from ..model.commands import CommandRefused
 from ..model.snapshot import Snapshot
@@ -237,6 +237,7 @@ def _build_controller(
         defect=s.compliance == "incentive",
         strategic_range_m=s.drivers.strategic_range_m,
     )
+    drivers.connect(controller)  # hands hidden valuations to the labelled oracle ablation only
     return controller, drivers
 
 
@@ -254,6 +255,7 @@ def _simulate(
         sim.set_speed_limit(prep.network.normal_edges, s.speed_limit_m_s)
     zones = ActiveAgentIndex(prep.network.junctions.values(), s.control.zone_length_m)
     controller, drivers = _build_controller(prep, make_controller, zones)
+    deployment = Deployment.of(prep.vehicles)  # who the controller sees but cannot command
     detector = DeadlockDetector(
         prep.network.junctions,
         s.deadlock_standstill_s,
@@ -275,12 +277,12 @@ def _simulate(
         for observer in observers:
             observer.observe(snap)
         if controller is not None:
-            commands = controller.decide(snap)
+            commands, withheld = deployment.split(controller.decide(snap))
             if drivers is not None and isinstance(controller, TurnOrderControl):
                 commands += drivers.step(snap, controller)
             refused = sim.apply(commands)
-            if refused and isinstance(controller, RefusalAware):
-                controller.note_refused(refused, snap.time_s)
+            if (refused or withheld) and isinstance(controller, RefusalAware):
+                controller.note_refused(refused + withheld, snap.time_s)
             state.refused += refused
         t = snap.time_s
         if progress is not None and step % 200 == 0:
