@@ -109,6 +109,11 @@ class JunctionState:
                 out += [(link, *_NOT_ON_IT) for link in links]
         return out
 
+    def inside(self, occupancy: list[Taken]) -> list[Taken]:
+        """Those of ``occupancy`` known to have their front inside the box."""
+        length_of = self.model.path_length_of_m
+        return [t for t in occupancy if t[1] > -math.inf and t[1] + t[2] < length_of(t[0])]
+
     def blocked(
         self,
         link: int | None,

@@ -373,11 +373,11 @@ class TurnController:
         self, j: JunctionState, walk: ReleasePass, pending: list[Candidate], now: float
     ) -> list[Command]:
         """Nothing moved for ``watchdog_s``: the first held agent with room behind goes, but
-        not into a vehicle standing or moving on the junction across its path."""
+        not into a vehicle inside the box across its path (one waiting at its internal stop
+        there is not protected by SUMO's own checks where the junction's shape is odd)."""
         aside = [r for r in self.rules if r.stands_aside]
         for c in pending:
-            on_it = [t for t in walk.occupancy(c.lane) if t[1] > -math.inf]
-            if c.vehicle not in j.held or j.blocked(c.link, on_it):
+            if c.vehicle not in j.held or j.blocked(c.link, j.inside(walk.occupancy(c.lane))):
                 continue
             if objection(aside, walk, c) is None:
                 return self._go(j, c.vehicle, c.link, now, forced=True)

@@ -239,6 +239,10 @@ class JunctionModel:
         clear = self._crossing_clear.get((a, b), at + CLEAR_MARGIN_M)
         return min(self._path_length.get(a, math.inf), clear)
 
+    def path_length_of_m(self, link: int | None) -> float:
+        """The length of movement ``link``'s path through the box [m] (inf: not known)."""
+        return math.inf if link is None else self._path_length.get(link, math.inf)
+
     def box_speed_m_s(self, link: int | None) -> float:
         """The lowest speed limit on movement ``link``'s path through the box [m/s] (inf:
         not known)."""
