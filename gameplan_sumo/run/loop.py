@@ -8,12 +8,8 @@ it is an incomplete run (``error.json`` says why when the run failed).
 
 from __future__ import annotations
 
-import contextlib
-import gc
-import os
-import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -43,6 +39,7 @@ from ..sumo.outputs import (
     unique_pairs,
 )
 from .attach import attach_backend, wait_for_outputs
+from .console import console_to, few_collections, raise_logged_errors
 from .files import (
     ATTACH_CONFIG,
     AUCTIONS,
@@ -68,6 +65,7 @@ from .junctions import collisions_at_observed, conflicts_at_junctions, junction_
 from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
 from .ssm import read_conflicts, safety_figures, serious
+from .stops import StopCounter
 from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000
 
 ProgressCallback = Callable[[float, float], None]
@@ -75,10 +73,6 @@ ProgressCallback = Callable[[float, float], None]
 #: The default builds the registered strategy in process; the decision service's client
 #: builds one that asks a remote service instead.
 ControllerFactory = Callable[[str, StrategyContext], Controller | None]
-
-
-class SumoRunError(RuntimeError):
-    """SUMO reported an error in its log while running (the message quotes it)."""
 
 
 def in_process_controller(strategy: str, context: StrategyContext) -> Controller | None:
@@ -129,7 +123,7 @@ def run(
         else:
             sim = make_backend(backend)
         try:
-            with _console_to(out_dir / CONSOLE_LOG), _few_collections():
+            with console_to(out_dir / CONSOLE_LOG), few_collections():
                 if attach_port is None:
                     sim.start(args, gui=gui)
                 state = _simulate(prep, sim, progress, observers, make_controller)
@@ -139,7 +133,7 @@ def run(
             wait_for_outputs(
                 out_dir / f for f in (TRIPINFO, STATISTICS, SSM) if f != SSM or prep.ssm
             )
-        _raise_logged_errors(out_dir / SUMO_LOG)
+        raise_logged_errors(out_dir / SUMO_LOG)
         summary = _summarise(prep, out_dir, backend, state, time.perf_counter() - started)
     except BaseException as exc:
         write_json(
@@ -157,48 +151,6 @@ def _conflicts_at_junctions(conflicts: pd.DataFrame, net_path: Path) -> dict[str
     return conflicts_at_junctions(conflicts, read_geometry(net_path))
 
 
-def _raise_logged_errors(log: Path) -> None:
-    """SUMO logs some errors and carries on (e.g. an unknown collision action falls back to
-    the default): a run whose log has an error line has not run as asked."""
-    errors = [ln.strip() for ln in log_tail(log, 10_000) if ln.startswith("Error")]
-    if errors:
-        raise SumoRunError(
-            f"SUMO reported: {errors[0]}"
-            + (f" (+{len(errors) - 1} more)" if len(errors) > 1 else "")
-        )
-
-
-@contextlib.contextmanager
-def _few_collections() -> Iterator[None]:
-    """The step loop makes many small, short-lived objects and few reference cycles: the
-    cycle collector runs less often meanwhile (measured: about a third of the loop's own
-    bookkeeping time at city scale), and never walks the objects made before it."""
-    saved = gc.get_threshold()
-    gc.freeze()
-    gc.set_threshold(50_000, 20, 100)
-    try:
-        yield
-    finally:
-        gc.set_threshold(*saved)
-        gc.unfreeze()
-
-
-@contextlib.contextmanager
-def _console_to(path: Path) -> Iterator[None]:
-    """Send this process's stderr (file descriptor 2, where libsumo and a SUMO child
-    process print their warnings) to ``path`` for the duration of the block."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with open(path, "ab") as sink:
-        os.dup2(sink.fileno(), 2)
-        try:
-            yield
-        finally:
-            sys.stderr.flush()
-            os.dup2(saved, 2)
-            os.close(saved)
-
-
 @dataclass
 class RunState:
     """What the step loop leaves for the evaluation."""
@@ -208,6 +160,7 @@ class RunState:
     controller: Controller | None = None
     drivers: Drivers | None = None
     refused: list[CommandRefused] = field(default_factory=list)
+    stops: StopCounter = field(default_factory=StopCounter)
 
 
 def _build_controller(
@@ -274,6 +227,7 @@ def _simulate(
         step += 1
         snap = sim.snapshot()  # with routes: deadlocks record which exit lanes they wait for
         detector.update(snap)
+        state.stops.observe(snap)
         for observer in observers:
             observer.observe(snap)
         if controller is not None:
@@ -319,6 +273,7 @@ def _summarise(
         for vid in c.pair:
             hits[vid] = hits.get(vid, 0) + 1
     vehicles["collisions"] = vehicles["vehicle_id"].map(hits).fillna(0).astype(int)
+    vehicles["stops"] = vehicles["vehicle_id"].map(state.stops.stops).fillna(0).astype(int)
     write_parquet(out_dir / VEHICLES, vehicles)
 
     control = None

@@ -37,6 +37,11 @@ SSM_OPTIONS = {
     "device.ssm.thresholds": "3.0 2.0",
 }
 
+#: SUMO's emission device on every vehicle: fuel, CO2 and NOx per trip in tripinfo (each
+#: vehicle type's emission class; SUMO's default for a passenger car unless the user's type
+#: says otherwise).
+EMISSION_OPTIONS = {"device.emissions.probability": "1"}
+
 #: Options whose values every figure relies on (SUMO's collision check, no teleports, the
 #: outputs we read): a scenario changes them only with ``allow_option_override``.
 PROTECTED = frozenset(
@@ -57,6 +62,7 @@ PROTECTED = frozenset(
         "log",
         "fcd-output",
         *SSM_OPTIONS,
+        *EMISSION_OPTIONS,
         "device.ssm.file",
     }
 )

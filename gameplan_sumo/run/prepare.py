@@ -35,6 +35,7 @@ from .files import (
 )
 from .options import (
     APPENDED,
+    EMISSION_OPTIONS,
     SSM_OPTIONS,
     absolute,
     check_options,
@@ -97,6 +98,7 @@ class PreparedRun:
             "time-to-teleport": "-1",
             "no-step-log": "true",
             **outputs(ssm=self.ssm, fcd=self.fcd),
+            **EMISSION_OPTIONS,
         }
         if self.ssm:
             options.update(SSM_OPTIONS)

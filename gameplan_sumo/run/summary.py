@@ -33,6 +33,13 @@ def _p95(values: pd.Series) -> float | None:
     return round(float(np.percentile(values, 95)), 4) if len(values) else None
 
 
+def _total(trips: pd.DataFrame, column: str, scale: float) -> float | None:
+    """Sum of ``column`` over the trips, times ``scale`` (None without the column or data)."""
+    if column not in trips or not trips[column].notna().any():
+        return None
+    return round(float(trips[column].sum()) * scale, 4)
+
+
 def total_delay_veh_h(vehicles: pd.DataFrame, sim_end_s: float) -> float:
     """Delay of every planned vehicle, summed [veh h]: a vehicle that got in counts its
     time loss (time held at stops included; for one still en route at the end, its loss so
@@ -53,7 +60,9 @@ def total_delay_veh_h(vehicles: pd.DataFrame, sim_end_s: float) -> float:
 class TripFigures:
     """Delay over finished trips [s] (time held at a controller's stop included), and the
     total delay over every planned vehicle (:func:`total_delay_veh_h`), which a run whose
-    vehicles stay stuck or never get in cannot make look small."""
+    vehicles stay stuck or never get in cannot make look small. Stops (``run/stops.py``),
+    fuel, CO2 and NOx (SUMO's emission device): means per finished trip [g], and totals
+    over every vehicle that got in, so far for those still en route [kg, NOx g]."""
 
     mean_time_loss_s: float | None
     p95_time_loss_s: float | None
@@ -62,6 +71,13 @@ class TripFigures:
     mean_time_to_goal_s: float | None
     mean_depart_delay_s: float | None
     total_delay_veh_h: float | None = None
+    mean_stops: float | None = None
+    mean_fuel_g: float | None = None
+    mean_co2_g: float | None = None
+    mean_nox_g: float | None = None
+    fuel_total_kg: float | None = None
+    co2_total_kg: float | None = None
+    nox_total_g: float | None = None
 
     @classmethod
     def from_trips(
@@ -70,6 +86,9 @@ class TripFigures:
         """Figures of ``trips`` (tripinfo); with ``vehicles`` (every planned vehicle merged
         with its trip) and the run's end [s], the total delay too."""
         done = trips[trips["arrived"]]
+        stops = None
+        if vehicles is not None and "stops" in vehicles:
+            stops = _mean(vehicles.loc[vehicles["arrived"], "stops"])
         return cls(
             mean_time_loss_s=_mean(done["time_loss_s"]),
             p95_time_loss_s=_p95(done["time_loss_s"]),
@@ -78,6 +97,13 @@ class TripFigures:
             mean_time_to_goal_s=_mean(done["duration_s"]),
             mean_depart_delay_s=_mean(trips["depart_delay_s"]),
             total_delay_veh_h=None if vehicles is None else total_delay_veh_h(vehicles, sim_end_s),
+            mean_stops=stops,
+            mean_fuel_g=_mean(done["fuel_g"]) if "fuel_g" in done else None,
+            mean_co2_g=_mean(done["co2_g"]) if "co2_g" in done else None,
+            mean_nox_g=_mean(done["nox_g"]) if "nox_g" in done else None,
+            fuel_total_kg=_total(trips, "fuel_g", 1e-3),
+            co2_total_kg=_total(trips, "co2_g", 1e-3),
+            nox_total_g=_total(trips, "nox_g", 1.0),
         )
 
 

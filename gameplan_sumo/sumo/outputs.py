@@ -28,11 +28,16 @@ TRIPINFO_COLUMNS = {
 }
 
 
+#: SUMO's emission device's totals per trip [mg] -> our columns [g].
+EMISSION_COLUMNS = {"fuel_abs": "fuel_g", "CO2_abs": "co2_g", "NOx_abs": "nox_g"}
+
+
 def read_tripinfo(path: Path) -> pd.DataFrame:
     """One row per vehicle that departed; ``arrived`` is False for unfinished trips.
 
     ``time_loss_s`` and ``waiting_time_s`` include the time held at stops (``stop_time_s``),
-    which SUMO's own timeLoss and waitingTime leave out.
+    which SUMO's own timeLoss and waitingTime leave out. Fuel, CO2 and NOx [g] come from the
+    emission device (NaN without it), so far for unfinished trips.
     """
     rows = []
     for _, el in ET.iterparse(path):
@@ -46,9 +51,20 @@ def read_tripinfo(path: Path) -> pd.DataFrame:
             row["arrived"] = row["arrival_s"] >= 0 and el.get("vaporized", "") == ""
             if not row["arrived"]:  # SUMO writes -1 for unfinished trips
                 row["arrival_s"] = row["duration_s"] = math.nan
+            emitted = el.find("emissions")
+            for attr, col in EMISSION_COLUMNS.items():
+                mg = float(emitted.get(attr, "nan")) if emitted is not None else math.nan
+                row[col] = mg / 1000.0
             rows.append(row)
             el.clear()
-    columns = ["vehicle_id", *TRIPINFO_COLUMNS.values(), "time_loss_s", "waiting_time_s", "arrived"]
+    columns = [
+        "vehicle_id",
+        *TRIPINFO_COLUMNS.values(),
+        "time_loss_s",
+        "waiting_time_s",
+        "arrived",
+        *EMISSION_COLUMNS.values(),
+    ]
     return pd.DataFrame(rows, columns=columns)
 
 
