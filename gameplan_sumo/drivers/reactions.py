@@ -3,19 +3,23 @@ who games the auction.
 
 This module knows the hidden valuations; the controller never sees it. Each driver decides
 from its own data and what it perceives (``triggers.Perception``); only the labelled
-``envy-oracle`` ablation compares hidden valuations.
+``envy-oracle`` ablation compares hidden valuations, and only the labelled ``oracle``
+strategy is handed them (``Drivers.connect``), through the same lookup.
 
 - **Complying** (both compliance modes): a driver who reaches a controlled junction follows
   the controller: it waits when held, goes when released, and takes no junction-model
   gambles there (its ``jmIgnoreFoeProb``, ``jmIgnoreJunctionFoeProb`` and impatience are set
-  to 0 from the moment it is seen on a controlled approach). Under full compliance every
-  collision is therefore a controller failure.
+  to 0 from the moment it is seen on a controlled approach; ``incentive.complier_risk:
+  kept`` leaves them). Under full compliance with zeroed risk every collision is therefore a
+  controller failure. A vehicle the controller cannot command (``drivers.commandable_share``)
+  is never a complier, a held driver or a defector: it drives by SUMO's rules.
 - **Breaking form** (``compliance: incentive``): while held as an active agent, a driver
   breaks form at the hazard rate of the scenario's trigger (``incentive.trigger``). It then
   ignores the hold and drives with its own SUMO junction model again (its style's
   jmIgnore* and impatience, SUMO's right-of-way checks on: ``incentive.hazard:
   own-junction-model``), or blind (speed mode 55, the ablation ``blind``). Whether that
-  ends in a collision is for SUMO's physics and collision check to decide.
+  ends in a collision is for SUMO's physics and collision check to decide. How the hazard
+  depends on the driver's own v is ``incentive.hazard_shape``.
 - **Strategic drivers** (``drivers.strategic_share``): conservative drivers who speed up on
   the approach to a controlled junction (``strategic_range_m`` before its control zone), so
   that their profile looks aggressive when the auction reads it, and calm down in the zone.
@@ -29,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..control.events import TurnOrderControl
+from ..control.oracle import ReadsHiddenValuations
 from ..model.agents import ActiveAgentIndex, JunctionTraffic
 from ..model.commands import (
     Command,
@@ -40,9 +45,10 @@ from ..model.commands import (
 )
 from ..model.snapshot import Snapshot
 from .demand import vtype_id
+from .deployment import Deployment
 from .population import Driver
 from .settings import IncentiveConfig
-from .triggers import Perception, make_trigger
+from .triggers import Perception, hazard_weights, make_trigger
 
 #: How much faster a strategic driver drives on the approach (speed factor multiplier).
 STRATEGIC_SPEEDUP = 1.35
@@ -98,8 +104,17 @@ class Drivers:
         self._drivers = {
             vid: _Driver(d.valuation, d.vtype_params, d.strategic) for vid, d in drivers.items()
         }
+        #: Partial deployment: vehicles the controller cannot command. They drive by SUMO's
+        #: rules with their own junction risk: never made compliers, never held, never defect.
+        self.deployment = Deployment(frozenset(v for v, d in drivers.items() if not d.commandable))
+        self.uncommandable = self.deployment.uncommandable
         self.settings = settings
         self.trigger = make_trigger(settings)
+        #: vehicle -> the factor standing for v in its hazard (``incentive.hazard_shape``).
+        self._weight = hazard_weights(
+            {vid: (d.driver_class, d.valuation) for vid, d in drivers.items()},
+            settings.hazard_shape,
+        )
         self.rng = rng
         self.step_length_s = step_length_s
         self.zones = zones
@@ -131,8 +146,11 @@ class Drivers:
         lanes = controller.controlled_lanes
         for v, lane in zip(snap.ids, snap.lane, strict=True):
             if lane in lanes and v not in self.complying and v in self._drivers:
+                if v in self.uncommandable:
+                    continue
                 self.complying.add(v)
-                cmds.append(SetJunctionRisk(v, vtype_id(v), 0.0, 0.0, 0.0))
+                if self.settings.complier_risk == "zeroed":
+                    cmds.append(SetJunctionRisk(v, vtype_id(v), 0.0, 0.0, 0.0))
         if len(self.complying) > 4 * max(len(snap.ids), 64):  # forget vehicles that left
             self.complying &= set(snap.ids)
         return cmds
@@ -191,7 +209,7 @@ class Drivers:
             order = controller.turn_order(jid)
             for v in controller.held_agents(jid):
                 d = self._drivers.get(v)
-                if d is None:
+                if d is None or v in self.uncommandable:
                     continue  # not one of our drivers (e.g. a vehicle from an extra route file)
                 if d.waiting_since is None:
                     d.waiting_since = now
@@ -201,14 +219,33 @@ class Drivers:
                     if v in order:
                         d.ranked_ahead.update(order[: order.index(v)])
                     envied = any(self._oracle_valuation(u) < d.valuation for u in d.ranked_ahead)
-                seen = Perception(d.valuation, now - d.waiting_since, len(d.overtaken_by), envied)
+                seen = Perception(
+                    d.valuation,
+                    now - d.waiting_since,
+                    len(d.overtaken_by),
+                    envied,
+                    None if self.settings.hazard_shape == "proportional" else self._weight[v],
+                )
                 rates[v] = (jid, self.trigger.rate_per_s(seen), seen)
         return rates
 
+    def hidden_valuation(self, vehicle: str) -> float | None:
+        """Another driver's hidden valuation (None: no simulated driver). The one audited
+        read of ground truth on behalf of someone else: the envy-oracle trigger's, and the
+        oracle strategy's once :meth:`connect` has handed it over."""
+        other = self._drivers.get(vehicle)
+        return other.valuation if other is not None else None
+
+    def connect(self, controller: object) -> None:
+        """Hand :meth:`hidden_valuation` to a controller that declares it reads hidden
+        information (the ``oracle`` ablation); any other controller is handed nothing."""
+        if isinstance(controller, ReadsHiddenValuations) and controller.uses_hidden_information:
+            controller.connect_valuations(self.hidden_valuation)
+
     def _oracle_valuation(self, vehicle: str) -> float:
         """Another driver's hidden valuation: for the envy-oracle ablation only."""
-        other = self._drivers.get(vehicle)
-        return other.valuation if other is not None else math.inf
+        v = self.hidden_valuation(vehicle)
+        return math.inf if v is None else v
 
     def _defect(self, snap: Snapshot, controller: TurnOrderControl) -> list[Command]:
         now, cmds = snap.time_s, []
