@@ -9,7 +9,6 @@ from pathlib import Path
 import click
 
 from ..model.errors import ScenarioError
-from ..study.verify import load_study, sample, verify_study
 from .common import EXIT_RUN_FAILED, fail, main
 
 
@@ -27,6 +26,8 @@ def verify(study: Path, n: int | None) -> None:
 
     Prints one line per run (same / DIFFERS with the figures that moved). Exit code 0 if
     every re-run matches, 1 if any differs or fails, 2 on bad input."""
+    from ..study.verify import load_study, sample, verify_study
+
     if n is not None and n < 1:
         fail(f"--sample: must be >= 1, got {n}")
     try:
