@@ -200,6 +200,8 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
                 errors.append(str(exc).split(": ", 1)[-1])
         raise ScenarioError(f"{key}: " + " or ".join(dict.fromkeys(errors)))
     if origin is Literal:
+        if isinstance(value, bool) and ("off" if not value else "on") in args:
+            return "off" if not value else "on"  # YAML 1.1 reads off / on as booleans
         if value in args:
             return value
         raise ScenarioError(f"{key}: must be one of {', '.join(map(repr, args))}, got {value!r}")

@@ -14,6 +14,18 @@ class ControlConfig:
     #: vehicle released onto the junction) and the minor roads go by the turn order through
     #: gaps in it; ``auction``: every approach is held and ordered by the auction.
     priority: Literal["flow", "auction"] = "flow"
+    #: ``advisory``: held vehicles on their way to the stop line are slowed early so that
+    #: they get there about when their turn can come, not to stop there (control/pacing.py);
+    #: ``off``: they drive up to their hold and wait there.
+    pacing: Literal["off", "advisory"] = "off"
+    #: Pacing looks this far before the stop line for lane leads [m] (beyond the zone they
+    #: come after the whole turn order), keeps this margin to a conflicting vehicle's
+    #: clearing [s], slows by at most this much per second [m/s^2] and never advises a speed
+    #: below the last [m/s] (there it is held as without pacing).
+    pacing_lookahead_m: float = 150.0
+    pacing_margin_s: float = 1.0
+    pacing_decel_m_s2: float = 1.5
+    pacing_min_speed_m_s: float = 3.0
     #: Lead vehicles this close to the stop line are active agents [m]: the one control
     #: zone of the controller, the deadlock detector and profile evaluation.
     zone_length_m: float = 50.0

@@ -49,6 +49,8 @@ class JunctionState:
     auction_id: int = -1
     #: Flowing vehicles currently slowed down to open a gap.
     slowed: set[str] = field(default_factory=set)
+    #: Held vehicles given a speed to arrive at their turn (``control.pacing``) -> that speed.
+    paced: dict[str, float] = field(default_factory=dict)
     #: Vehicles let go at a junction upstream into an approach of this one too short to stop
     #: on, not here yet -> (the movements they may take here, the junction they come from,
     #: the lane they come onto).
@@ -86,6 +88,7 @@ class JunctionState:
         self.held.discard(vehicle)
         self.zone_entry_s.pop(vehicle, None)
         self.active_since.pop(vehicle, None)
+        self.paced.pop(vehicle, None)
 
     def busy(self, lane: str = "") -> list[int | None]:
         """Movements taken here: released vehicles still on the junction, and every movement

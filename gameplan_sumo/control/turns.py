@@ -7,22 +7,20 @@ One pass per step over all controlled junctions (sees only snapshots, returns co
 2. the active agents of a junction are the lead vehicles of its incoming lanes inside the
    control zone; whenever that set changes, a new auction orders them (vehicles already
    released keep their place);
-3. agents are released in auction order: an agent goes when no release rule objects
-   (``gameplan_sumo/control/rules.py``): its movement conflicts with no released vehicle
-   still on the junction and with no agent ahead of it that has not gone yet
-   (``concurrent: true``), or only when the junction is empty and it is first
-   (``concurrent: false``, the paper's one at a time); and more rules below;
-4. traffic on flowing lanes (a roundabout's ring, a highway's main road) is never stopped:
-   when a conflicting vehicle has been released before it, it is slowed to open a gap;
-5. a watchdog releases the first agent when nothing has moved for ``watchdog_s`` (the
-   documented deadlock resolution; each one is recorded);
-6. don't block the box: no release into an exit lane queued back to the junction; when
-   junctions wait for each other's queues in a cycle, the cycle is dissolved (no entries
-   into its lanes, exits from it first: ``gameplan_sumo/control/gridlock.py``).
+3. agents are released in auction order when no release rule objects (``control/rules.py``):
+   e.g. its movement conflicts with no released vehicle still on the junction and with no
+   agent ahead of it that has not gone yet (``concurrent: true``), or only when the junction
+   is empty and it is first (``concurrent: false``, the paper's one at a time);
+4. traffic on flowing lanes (a roundabout's ring, a main road) is never stopped: when a
+   conflicting vehicle has been released before it, it is slowed to open a gap;
+5. a watchdog releases the first agent when nothing has moved for ``watchdog_s``;
+6. don't block the box: no release into an exit lane queued back to the junction; waits-for
+   cycles of junctions are dissolved (``control/gridlock.py``);
+7. with ``pacing: advisory``, held vehicles on their way are slowed to arrive at their turn
+   (``control/pacing.py``).
 
 A released vehicle gets speed mode 23: it ignores approaching foes (held ones, or flowing
-traffic that is at least ``merge_gap_s`` away and slowing down for it) but not vehicles already
-on the junction.
+traffic slowing down for it) but not vehicles already on the junction.
 """
 
 from __future__ import annotations
@@ -51,6 +49,7 @@ from .events import ControllerEvents, EntryKind, JunctionEntry, VehicleReleased
 from .flowing import FlowingTraffic
 from .gridlock import GridlockPrevention
 from .network import ControlledNetwork, with_priority
+from .pacing import Pacer
 from .rules import Candidate, ReleasePass, default_rules, objection
 from .settings import ControlConfig
 from .state import JunctionState, Occupant
@@ -105,6 +104,7 @@ class TurnController:
         self._where: dict[str, int] = {}
         #: Holds each junction's auctions and records them.
         self.auctioneer = Auctioneer(bidder, strategy, concurrent, rng, self.events)
+        self.pacer = Pacer(settings, self.network) if settings.pacing == "advisory" else None
 
     # -- what drivers are told (the TurnOrderControl interface) ---------------------------
 
@@ -288,7 +288,7 @@ class TurnController:
         if j.result is None:
             return cmds
         pending = [v for v in j.waiting() if v in leads]
-        if not pending and not j.slowed:
+        if not pending and not j.slowed and not j.paced:
             return cmds
         model, jid, gridlock = j.model, j.model.id, self.gridlock
         candidates, move_of = {}, {}
@@ -330,6 +330,9 @@ class TurnController:
             elif not rule.stands_aside:
                 walk.ahead.append(c)
                 walk.held_ahead.append(c.link)
+        if self.pacer is not None:
+            held = [candidates[v] for v in pending if v in j.held]
+            cmds += self.pacer.advise(j, snap, held, on_lanes, walk.occupancy(""), now)
         if now - j.last_progress_s >= self.settings.watchdog_s:
             cmds += self._watchdog(j, walk, [candidates[v] for v in pending], now)
         for v in [v for v in j.slowed if v not in leads]:  # slowed vehicles that went on
@@ -394,4 +397,4 @@ class TurnController:
         self.events.releases.append(VehicleReleased(j.auction_id, j.model.id, v, now, forced))
         # forced by the watchdog: with SUMO's own checks, as nobody arranged a free path for it
         mode = SpeedMode.default() if forced else SpeedMode.released()
-        return [Release(v), SetSpeedMode(v, mode)]
+        return [*Pacer.restore(j, (v,)), Release(v), SetSpeedMode(v, mode)]

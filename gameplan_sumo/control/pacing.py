@@ -1,0 +1,150 @@
+"""Stop-free turns (``control.pacing: advisory``): a held vehicle still on its way to the stop
+line is slowed early so that it gets there about when its turn can come, instead of stopping
+there and starting again (pure).
+
+Its *slot* is the earliest time its movement can be free: every conflicting vehicle on the
+junction past it, and every conflicting vehicle ahead of it in the turn order through it
+(time bounds of ``control/timing.py``), plus ``pacing_margin_s``. Lane leads beyond the
+control zone, within ``pacing_lookahead_m``, come after the whole turn order. A vehicle that
+would reach its stop line before its slot is given the speed that brings it there at the
+slot, lowered by at most ``pacing_decel_m_s2`` per second; below ``pacing_min_speed_m_s`` it is
+not paced (it stops at its hold, as without pacing). The hold stays where it is: pacing only
+spares a stop where the slot comes in time, and the release rules still decide who goes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+from ..model.commands import Command, SetSpeed
+from ..model.network import JunctionModel
+from ..model.snapshot import Snapshot
+from .network import ControlledNetwork
+from .rules import NEAR_STOP_LINE_M, Candidate
+from .settings import ControlConfig
+from .state import JunctionState, Taken
+from .timing import latest_s
+
+#: Speed advice changes by less than this are not sent [m/s].
+ADVICE_STEP_M_S = 0.3
+
+
+def slots_s(
+    model: JunctionModel, order: list[Candidate], taken: list[Taken], margin_s: float
+) -> dict[str, float]:
+    """Vehicle -> the earliest time from now its movement can be free [s] (0: free now; inf:
+    not known), for ``order`` (first to go first) given the movements ``taken`` on the
+    junction. Each vehicle is assumed to reach its stop line at its slot, at no more than
+    its speed, and to cross at the pace of ``timing.latest_s``."""
+    out: dict[str, float] = {}
+    through: list[tuple[Candidate, float]] = []  # earlier ones and when they get there
+    for c in order:
+        free = 0.0 if c.link is not None else math.inf
+        for a, rear, length, speed in taken if c.link is not None else ():
+            if a is None or rear == -math.inf:
+                if a is None or model.conflict(a, c.link):
+                    free = math.inf  # where it is, or what it takes, is not known
+                continue
+            if not model.blocks(a, c.link, rear, length):
+                continue
+            clear = model.clear_after_m(a, c.link)
+            past = clear if clear is not None else model.path_length_of_m(a) - length
+            free = max(free, latest_s(past - rear, speed, length, model.box_speed_m_s(a)))
+        for e, at_line_s in through:
+            if e.link is not None and c.link is not None and not model.conflict(e.link, c.link):
+                continue
+            clear = model.clear_after_m(e.link, c.link) if e.link is not None else None
+            past = clear if clear is not None else model.path_length_of_m(e.link)
+            cross = latest_s(past + e.length_m, 0.0, e.length_m, e.box_speed_m_s)
+            free = max(free, at_line_s + cross)
+        slot = free + margin_s if free > 0.0 else 0.0
+        out[c.vehicle] = slot
+        through.append((c, max(slot, c.arrives_s()[0])))
+    return out
+
+
+class Pacer:
+    """Speed advice for the held vehicles approaching each junction."""
+
+    def __init__(self, settings: ControlConfig, network: ControlledNetwork) -> None:
+        self.settings = settings
+        self.network = network
+        self._step_s = 0.5
+        self._now_s = -math.inf
+
+    def advise(
+        self,
+        j: JunctionState,
+        snap: Snapshot,
+        held: list[Candidate],
+        on_lanes: dict[str, list[int]],
+        taken: list[Taken],
+        now_s: float,
+    ) -> list[Command]:
+        """Commands for the held agents ``held`` at ``j`` (first to go first) and the held lane
+        leads beyond the zone: a target speed for each that would be early, SUMO's own speed
+        back for each no longer paced."""
+        s = self.settings
+        order = held + self._beyond_zone(j, snap, on_lanes, {c.vehicle for c in held})
+        if now_s > self._now_s:
+            if math.isfinite(self._now_s):
+                self._step_s = now_s - self._now_s
+            self._now_s = now_s
+        slots = slots_s(j.model, order, taken, s.pacing_margin_s)
+        cmds: list[Command] = []
+        advised: dict[str, float] = {}
+        for c in order:
+            target = self._target(c, slots[c.vehicle])
+            if target is None:
+                continue
+            last = j.paced.get(c.vehicle)
+            if last is None or abs(last - target) >= ADVICE_STEP_M_S:
+                cmds.append(SetSpeed(c.vehicle, target))
+                advised[c.vehicle] = target
+            else:
+                advised[c.vehicle] = last
+        cmds += self.restore(j, (v for v in j.paced if v not in advised))
+        j.paced.update(advised)
+        return cmds
+
+    def _beyond_zone(
+        self, j: JunctionState, snap: Snapshot, on_lanes: dict[str, list[int]], agents: set[str]
+    ) -> list[Candidate]:
+        """Held lane leads between the control zone and ``pacing_lookahead_m``, nearest first."""
+        net, model, pos = self.network, j.model, snap.lane_pos_m
+        out = []
+        for lane, idx in on_lanes.items():
+            i = max(idx, key=lambda k: pos[k])
+            v = snap.ids[i]
+            to_line = net.stop_line_m[lane] - float(pos[i])
+            if v in agents or v not in j.held:
+                continue
+            if net.zone_length_m < to_line <= self.settings.pacing_lookahead_m:
+                move = net.movement_of(model.id, snap, i)
+                out.append(Candidate.of(v, i, snap, model, move, net.stop_line_m))
+        return sorted(out, key=lambda c: c.to_stop_line_m)
+
+    def _target(self, c: Candidate, slot_s: float) -> float | None:
+        """The speed that brings ``c`` to its stop line at ``slot_s`` [m/s], lowered by at most
+        the comfortable deceleration in a step; None: no advice (it would not be early, the
+        slot is not known, it is at the line, or it would have to crawl)."""
+        s = self.settings
+        to_line = c.to_stop_line_m - NEAR_STOP_LINE_M
+        if c.link is None or not math.isfinite(slot_s) or slot_s <= 0.0 or to_line <= 0.0:
+            return None
+        if to_line / max(c.speed_m_s, 0.1) >= slot_s:
+            return None  # it gets there after its slot anyway
+        target = to_line / slot_s
+        if target < s.pacing_min_speed_m_s:
+            return None
+        return max(target, c.speed_m_s - s.pacing_decel_m_s2 * self._step_s)
+
+    @staticmethod
+    def restore(j: JunctionState, vehicles: Iterable[str]) -> list[Command]:
+        """SUMO's own speed back for ``vehicles`` (paced ones: others are left alone)."""
+        cmds: list[Command] = []
+        for v in list(vehicles):
+            if j.paced.pop(v, None) is not None:
+                cmds.append(SetSpeed(v, -1.0))
+        return cmds

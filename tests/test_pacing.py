@@ -1,0 +1,91 @@
+"""Stop-free turns (``control.pacing: advisory``): slots from the turn order and speed advice
+without SUMO; in real SUMO, a paced car crosses without stopping where the holds-only
+controller stops it."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from gameplan_sumo.control import ControlConfig
+from gameplan_sumo.control.pacing import Pacer, slots_s
+from gameplan_sumo.control.rules import Candidate
+from gameplan_sumo.control.state import JunctionState
+from gameplan_sumo.control.timing import latest_s
+
+from .test_release_rules import BOX
+
+#: On BOX, movement 0 (W->E) and 1 (S->N) cross: 0 blocks 1 until its rear is 10 m in.
+STANDING = Candidate("a", "W_0", 0, "E_0", to_stop_line_m=1.0, speed_m_s=0.0)
+COMING = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=80.0, speed_m_s=12.0)
+
+
+def test_a_slot_opens_after_every_conflicting_vehicle_ahead_in_the_order_has_crossed():
+    slots = slots_s(BOX, [STANDING, COMING], [], margin_s=1.0)
+    assert slots["a"] == 0.0, "first in the order, nothing on the junction: free now"
+    crossing = latest_s(BOX.clear_after_m(0, 1) + 5.0, 0.0, 5.0)  # from standstill
+    assert slots["b"] == pytest.approx(crossing + 1.0), "after a has crossed, with the margin"
+    # the order is kept: b later in the order never delays a
+    assert slots_s(BOX, [COMING, STANDING], [], 1.0)["b"] == 0.0
+    # a vehicle on the junction whose rear has not cleared b's path delays b too
+    on_it = [(0, 2.0, 5.0, 4.0)]  # rear 2 m along at 4 m/s: 8 m to clear
+    assert slots_s(BOX, [COMING], on_it, 1.0)["b"] == pytest.approx(latest_s(8.0, 4.0, 5.0) + 1.0)
+    assert math.isinf(slots_s(BOX, [COMING], [(None, -math.inf, 5.0, 0.0)], 1.0)["b"])
+
+
+def test_advice_brings_an_early_vehicle_to_its_slot_within_comfort_limits():
+    pacer = Pacer(ControlConfig(pacing="advisory", pacing_decel_m_s2=1.5), network=None)
+    j = JunctionState(BOX)
+    pacer._step_s = 0.5
+    # b would be at the line in ~6.3 s but its slot is in 10 s: 75 m / 10 s = 7.5 m/s,
+    # reached by 0.75 m/s a step (1.5 m/s2 over 0.5 s)
+    assert pacer._target(COMING, 10.0) == pytest.approx(12.0 - 0.75)
+    slow = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=80.0, speed_m_s=8.0)
+    assert pacer._target(slow, 10.0) == pytest.approx(7.5)
+    assert pacer._target(COMING, 40.0) is None, "below the minimum speed: it is held instead"
+    assert pacer._target(COMING, 3.0) is None, "not early: no advice"
+    assert pacer._target(STANDING, 5.0) is None, "at the line: the hold decides"
+    j.paced["b"] = 7.5
+    assert [c.speed_m_s for c in Pacer.restore(j, ["b", "x"])] == [-1.0]
+    assert j.paced == {}
+
+
+@pytest.mark.sumo
+def test_a_paced_car_crosses_without_stopping_where_holds_alone_stop_it(tmp_path):
+    from gameplan_sumo.config.loading import load_scenario
+    from gameplan_sumo.run.loop import run
+    from gameplan_sumo.run.prepare import prepare_run
+
+    from .test_real_mechanisms import _PLAIN_DRIVERS, CROSS_EDGES, CROSS_NODES, _netconvert
+
+    # a slow 20 m truck crosses J first (first into the zone: FIFO); the car from the north
+    # would reach its stop line while the truck is still across its path
+    net = _netconvert(tmp_path, "cross", CROSS_NODES, CROSS_EDGES)
+    (tmp_path / "r.rou.xml").write_text(
+        """<routes>
+  <vType id="truck" vClass="truck" length="20" accel="0.5" sigma="0"/>
+  <vType id="car" sigma="0"/>
+  <vehicle id="truck" type="truck" depart="0" departPos="60" departSpeed="0">
+    <route edges="WJ JE"/></vehicle>
+  <vehicle id="car" type="car" depart="7" departPos="base" departSpeed="max">
+    <route edges="NJ JS"/></vehicle>
+</routes>
+"""
+    )
+    stops = {}
+    for pacing in ("off", "advisory"):
+        (tmp_path / "s.yaml").write_text(
+            f"schema_version: 1\nnetwork: {net}\nstrategy: fifo\nduration_s: 60\ndrain_s: 0\n"
+            "demand: {mode: routes, route_files: [r.rou.xml]}\n"
+            + _PLAIN_DRIVERS
+            + f"control: {{pacing: {pacing}}}\n"
+        )
+        summary = run(prepare_run(load_scenario(tmp_path / "s.yaml", ())), tmp_path / pacing)
+        assert summary.collisions == 0 and summary.vehicles_arrived == 2
+        vehicles = pd.read_parquet(Path(tmp_path / pacing / "vehicles.parquet"))
+        stops[pacing] = dict(zip(vehicles["vehicle_id"], vehicles["stops"], strict=True))
+    assert stops["off"]["car"] == 1, "held: it stops at the line and starts again"
+    assert stops["advisory"]["car"] == 0, "paced: it arrives as the truck clears"
