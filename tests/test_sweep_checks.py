@@ -54,7 +54,7 @@ def test_a_bad_junction_in_one_block_is_caught_before_anything_runs(tmp_path):
     out = tmp_path / "out"
     result = CliRunner().invoke(main, ["sweep", str(path), "--out", str(out)])
     assert result.exit_code == 2, result.output
-    assert "run typo: junctions=['Q'] seed 1: junctions:" in result.output
+    assert "run typo: junctions=[Q] seed 1: junctions:" in result.output
     assert not out.exists()
 
 

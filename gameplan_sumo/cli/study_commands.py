@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import signal
 import sys
 from pathlib import Path
 
@@ -20,7 +22,8 @@ from ..study.compare import (
 from ..study.network_map import draw_network_map
 from ..study.profile_eval import evaluate
 from ..study.report import write_report
-from ..study.sweep import SweepInterrupted, load_checked_sweep, run_sweep
+from ..study.runs_table import CorruptResult
+from ..study.sweep import SweepInterrupted, is_complete, load_checked_sweep, run_sweep
 from ..sumo.backend import SumoStartError
 from .common import (
     EXIT_INTERRUPTED,
@@ -44,6 +47,10 @@ def _sweep_progress(bar):
 
 
 def _interrupted(exc: SweepInterrupted, out_dir: Path) -> None:
+    # the table is written; more Ctrl-C / SIGTERM (a repeated key, timeout's second
+    # signal) must not turn the orderly exit into a traceback or another exit code
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
     fail(f"{exc}; {out_dir / SWEEP_RUNS} has them, --resume runs the rest", EXIT_INTERRUPTED)
 
 
@@ -118,6 +125,7 @@ def compare(
             baseline=baseline,
             resume=resume or not force,
             progress=_sweep_progress(bar),
+            force=force,
         )
     except SweepInterrupted as exc:
         bar.close()
@@ -135,24 +143,69 @@ def compare(
         sys.exit(EXIT_RUN_FAILED)
 
 
-@main.command()
+@main.command(
+    epilog="""\b
+Examples:
+  gameplan-sumo sweep scenarios/sweeps/density.yaml --dry-run
+  gameplan-sumo sweep scenarios/sweeps/density.yaml --out results/density
+  gameplan-sumo sweep scenarios/sweeps/density.yaml --out results/density --resume
+  gameplan-sumo report results/density --baseline sumo"""
+)
 @click.argument("sweep_file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option("--out", "out_dir", type=click.Path(path_type=Path), required=True)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(path_type=Path),
+    help="Results folder (required unless --dry-run).",
+)
 @click.option("--workers", type=click.IntRange(min=1), help="Local processes [default: cores].")
 @click.option("--scheduler", metavar="tcp://HOST:PORT", help="Run on this Dask cluster instead.")
-@click.option("--resume", is_flag=True, help="Skip runs whose results are complete.")
+@click.option(
+    "--resume", is_flag=True, help="Finish this sweep in OUT: skip runs whose results are complete."
+)
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Write into OUT even if it holds another sweep (its runs.parquet is kept beside).",
+)
+@click.option(
+    "--dry-run",
+    is_flag=True,
+    help="Expand and check every run (as before a sweep), count them, run nothing.",
+)
 def sweep(
-    sweep_file: Path, out_dir: Path, workers: int | None, scheduler: str | None, resume: bool
+    sweep_file: Path,
+    out_dir: Path | None,
+    workers: int | None,
+    scheduler: str | None,
+    resume: bool,
+    force: bool,
+    dry_run: bool,
 ) -> None:
     """Run every combination of SWEEP_FILE's axes and seeds; write OUT/runs.parquet.
 
-    Exit code 1 if any run failed (each failure is recorded with its error); Ctrl-C stops
-    the runs, keeps the finished ones in runs.parquet, and --resume completes the sweep.
+    Every run is checked first (once per distinct network, demand and SUMO options). OUT
+    is the sweep's alone: a second sweep into it is refused (exit 2) unless it is the same
+    sweep with --resume, or --force. Exit code 1 if any run failed (each failure is
+    recorded with its error); Ctrl-C (or SIGTERM, however often) stops the runs, keeps the
+    finished ones in runs.parquet, and --resume completes the sweep.
     """
+    if out_dir is None and not dry_run:
+        fail("--out: required (the results folder), unless --dry-run")
+    check_bar = progress_bar(0, "run checked")
     try:
-        spec = load_checked_sweep(sweep_file)
+        spec = load_checked_sweep(sweep_file, progress=_check_progress(check_bar))
     except ScenarioError as exc:
+        check_bar.close()
         fail(str(exc))
+    except KeyboardInterrupt:
+        check_bar.close()
+        fail("interrupted while checking the sweep; nothing was run", EXIT_INTERRUPTED)
+    check_bar.close()
+    if dry_run:
+        _dry_run(spec, out_dir)
+        return
+    assert out_dir is not None
     check_writable(out_dir, force=True)
     bar = progress_bar(len(spec.runs), "run")
     try:
@@ -162,10 +215,14 @@ def sweep(
             executor(workers, scheduler),
             resume=resume,
             progress=_sweep_progress(bar),
+            force=force,
         )
     except SweepInterrupted as exc:
         bar.close()
         _interrupted(exc, out_dir)
+    except ScenarioError as exc:  # the folder holds another sweep, or one runs there now
+        bar.close()
+        fail(str(exc))
     bar.close()
     failed = int((table["status"] == "failed").sum())
     click.echo(f"{len(table)} runs, {failed} failed: {out_dir / SWEEP_RUNS}")
@@ -173,14 +230,48 @@ def sweep(
         sys.exit(EXIT_RUN_FAILED)
 
 
-@main.command()
+def _check_progress(bar):
+    def progress(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+
+    return progress
+
+
+def _dry_run(spec, out_dir: Path | None) -> None:
+    combos = {json.dumps([r.block, r.params], sort_keys=True, default=str) for r in spec.runs}
+    line = f"{len(spec.runs)} runs ({len(combos)} combinations x seeds), every one checked"
+    if out_dir is not None:
+        done = sum(is_complete(out_dir / "runs" / r.key) for r in spec.runs)
+        line += f"; {done} already complete in {out_dir}"
+    click.echo(f"dry run: {line}; nothing was run")
+
+
+@main.command(
+    epilog="""\b
+Examples:
+  gameplan-sumo report results/density
+  gameplan-sumo report results/density --baseline fifo"""
+)
 @click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
-def report(folder: Path) -> None:
-    """Tables (numeric CSV and Markdown with captions), paired comparisons against gameplan,
-    and plots of a sweep (or of one run's folder), into FOLDER/report/."""
+@click.option(
+    "--baseline",
+    metavar="STRATEGY",
+    help="Compare every strategy against this one [sumo, SUMO's own rules, when the sweep "
+    "has it; else the first strategy].",
+)
+def report(folder: Path, baseline: str | None) -> None:
+    """Tables (numeric CSV, and Markdown per metric family with captions), paired
+    comparisons against a baseline strategy, and figures (PNG and SVG) of a sweep (or of
+    one run's folder), into FOLDER/report/."""
     if not (folder / SWEEP_RUNS).is_file() and not (folder / SUMMARY).is_file():
         fail(f"{folder}: neither a sweep (runs.parquet) nor a finished run (summary.json)")
-    written = write_report(folder)
+    try:
+        written = write_report(folder, baseline=baseline)
+    except CorruptResult as exc:
+        fail(str(exc), EXIT_RUN_FAILED)
+    except ScenarioError as exc:
+        fail(str(exc))
     for warning in written.warnings:
         click.echo(f"warning: {warning}", err=True)
     for path in written.files:

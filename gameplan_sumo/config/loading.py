@@ -7,7 +7,9 @@ overrides and returns a frozen :class:`~gameplan_sumo.config.schema.Scenario`, o
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -41,8 +43,8 @@ def scenario_from_text(
     text: str, overrides: typing.Sequence[str] = (), source: Path | None = None
 ) -> Scenario:
     where = f"{source}: " if source else ""
-    raw = load_yaml(text, where)
-    lines = _key_lines(text)
+    parsed, lines = _parsed(text, where)
+    raw = copy.deepcopy(parsed)
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}a scenario must be a mapping of keys to values")
     for key in INTERNAL_KEYS & set(raw):
@@ -145,6 +147,14 @@ def _dotted(data: dict, prefix: str = "") -> typing.Iterator[str]:
             yield from _dotted(value, f"{prefix}{key}.")
 
 
+@functools.lru_cache(maxsize=32)
+def _parsed(text: str, where: str) -> tuple[Any, dict[str, int]]:
+    """A scenario text parsed once (a sweep loads one base file thousands of times); the
+    caller deep-copies the mapping before changing it."""
+    raw = load_yaml(text, where)
+    return raw, (_key_lines(text) if isinstance(raw, dict) else {})
+
+
 def _key_lines(text: str) -> dict[str, int]:
     """Map dotted keys to their 1-based line in the YAML text."""
     lines: dict[str, int] = {}
@@ -160,13 +170,17 @@ def _key_lines(text: str) -> dict[str, int]:
     return lines
 
 
+#: A schema class's field types, read once per class.
+_type_hints = functools.lru_cache(maxsize=None)(typing.get_type_hints)
+
+
 def _build(cls: type, data: Any, prefix: str) -> Any:
     """Build dataclass ``cls`` from a mapping, checking unknown keys and types."""
     if not isinstance(data, dict):
         raise ScenarioError(
             f"{prefix.rstrip('.') or 'scenario'}: expected a section (mapping), got {data!r}"
         )
-    hints = typing.get_type_hints(cls)
+    hints = _type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(map(str, data)) - set(fields))
     if unknown:

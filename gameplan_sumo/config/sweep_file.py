@@ -26,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,7 +59,26 @@ class RunSpec:
     block: str = ""
 
     def overrides(self) -> list[str]:
-        return [f"{k}={json.dumps(v)}" for k, v in self.params.items()] + [f"seed={self.seed}"]
+        return [f"{k}={yaml_text(v)}" for k, v in self.params.items()] + [f"seed={self.seed}"]
+
+
+def yaml_text(value: Any) -> str:
+    """A value as YAML text that reads back as the same value (JSON, but ``.inf``/``.nan``
+    for the floats JSON spells ``Infinity``/``NaN``, which YAML reads as strings)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return ".nan" if math.isnan(value) else (".inf" if value > 0 else "-.inf")
+    if isinstance(value, dict):
+        return (
+            "{" + ", ".join(f"{json.dumps(str(k))}: {yaml_text(v)}" for k, v in value.items()) + "}"
+        )
+    if isinstance(value, list):
+        return "[" + ", ".join(yaml_text(v) for v in value) + "]"
+    return json.dumps(value, default=str)
+
+
+def shown(value: Any) -> str:
+    """A value as a message shows it: YAML's spelling (``.inf``, ``50km/h``, ``{N2C: 100}``)."""
+    return value if isinstance(value, str) else yaml_text(value).replace('"', "")
 
 
 @dataclass(frozen=True)
@@ -132,7 +152,7 @@ def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
             params = {**merged["set"], **combo}
             for seed in block_seeds:
                 spec = RunSpec("", block_base, params, seed, name)
-                label = f"run {name + ': ' if name else ''}{_describe(combo)} seed {seed}"
+                label = f"run {name + ': ' if name else ''}{describe(combo)} seed {seed}"
                 try:
                     scenario = load_scenario(block_base, spec.overrides())
                 except ScenarioError as exc:
@@ -193,8 +213,9 @@ def _grid(spec: dict[str, Any], where: str) -> list[dict[str, Any]]:
     ]
 
 
-def _describe(combo: dict[str, Any]) -> str:
-    return ", ".join(f"{k}={v}" for k, v in combo.items()) or "(base)"
+def describe(combo: dict[str, Any]) -> str:
+    """``key=value, ...`` of a run's parameters (values as YAML spells them)."""
+    return ", ".join(f"{k}={shown(v)}" for k, v in combo.items()) or "(base)"
 
 
 def _list(section: dict, key: str, where: str) -> list:

@@ -5,6 +5,8 @@ reads them as strings without a dot).
 
 from __future__ import annotations
 
+import copy
+import functools
 import re
 from typing import Any
 
@@ -56,6 +58,11 @@ def load_yaml(text: str, where: str = "") -> Any:
 def load_yaml_value(text: str) -> Any:
     """A ``--set`` value read as YAML (``0.5``, ``null``, ``[C]``, ``1e3``); the text itself
     when it is not valid YAML."""
+    return copy.deepcopy(_yaml_value(text))
+
+
+@functools.lru_cache(maxsize=4096)
+def _yaml_value(text: str) -> Any:
     try:
         return yaml.load(text, Loader=StrictLoader) if text.strip() else ""  # noqa: S506
     except yaml.YAMLError:

@@ -27,7 +27,8 @@ from ..run.files import write_atomic, write_text
 from .compare_figure import plot_compare
 from .junction_diff import junction_differences, junction_markdown, junction_runs
 from .pool import ExecutorFactory
-from .sweep import check_runs, content_key, run_sweep
+from .sweep import content_key, run_sweep
+from .sweep_checks import check_runs
 from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, comparisons, summary_long
 
 DEFAULT_STRATEGIES = ("sumo", "gameplan")
@@ -140,17 +141,21 @@ def run_compare(
     baseline: str | None = None,
     resume: bool = False,
     progress: Callable[[int, int, int], None] | None = None,
+    force: bool = False,
 ) -> Comparison:
     """Run (or, with ``resume``, finish) a comparison's sweep into ``out_dir`` and write its
     table and figure there. ``baseline``: an arm, or a strategy (its arm with the first
-    signals value) [default: the first arm]."""
+    signals value) [default: the first arm]. ``force``: write into a folder that holds
+    another comparison (see ``run_sweep``)."""
     strategies = list(dict.fromkeys(arm_label(r.params) for r in sweep.runs))
     # a strategy's first arm (reversed: the first one written wins)
     first = {r.params["strategy"]: arm_label(r.params) for r in reversed(sweep.runs)}
     baseline = first.get(baseline, baseline) if baseline else strategies[0]
     if baseline not in strategies:
         raise ScenarioError(f"--baseline: {baseline!r} is not among {', '.join(strategies)}")
-    runs = run_sweep(sweep, out_dir, executor_factory, resume=resume, progress=progress)
+    runs = run_sweep(
+        sweep, out_dir, executor_factory, resume=resume, progress=progress, force=force
+    )
     return write_comparison(runs, out_dir, baseline, strategies)
 
 

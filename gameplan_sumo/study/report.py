@@ -17,14 +17,15 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from ..model.errors import ScenarioError
 from ..run.files import SUMMARY, SWEEP_RUNS, write_atomic, write_text
+from .runs_table import VALUE_PREFIX, read_runs, read_summary
 from .tables import (
     INTERVALS,
     METRIC_BY_KEY,
@@ -51,13 +52,15 @@ def load_runs(out_dir: Path) -> pd.DataFrame:
     """The finished runs of a sweep folder, or the one run of a run folder (summary.json)."""
     if not (out_dir / SWEEP_RUNS).is_file() and (out_dir / SUMMARY).is_file():
         return one_run_table(out_dir)
-    runs = pd.read_parquet(out_dir / SWEEP_RUNS)
+    runs = read_runs(out_dir / SWEEP_RUNS)
+    if "status" not in runs:  # interrupted before any run finished
+        return runs.assign(status=[]).iloc[:0]
     return runs[runs["status"] == "done"].copy()
 
 
 def one_run_table(run_dir: Path) -> pd.DataFrame:
     """A run folder as a one-row runs table (its strategy as the only parameter)."""
-    summary = json.loads((run_dir / SUMMARY).read_text(encoding="utf-8"))
+    summary = read_summary(run_dir / SUMMARY)
     flat = {k: v for k, v in summary.items() if not isinstance(v, (dict, list))}
     row = {"key": run_dir.name, "block": "", "status": "done", "param.strategy": flat["strategy"]}
     return pd.DataFrame([{**row, **flat}])
@@ -167,6 +170,11 @@ AXIS_LABELS = {
 def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
     if x not in runs or metric.key not in runs:
         return False
+    twin = VALUE_PREFIX + x.removeprefix("param.")
+    if twin in runs:  # an axis of mixed forms: its numbers (SI units) where it has one
+        runs = runs[runs[twin].notna()].assign(**{x: runs[twin]})
+    elif not pd.api.types.is_numeric_dtype(runs[x]):
+        return False
     # only the blocks that sweep x: elsewhere x is held fixed while other things vary
     runs = pd.concat(
         [b for _, b in runs.groupby("block", sort=False) if x in _varying(b)] or [runs[:0]]
@@ -206,9 +214,26 @@ def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
     return True
 
 
-def write_report(out_dir: Path) -> Report:
-    """Write every table and plot the sweep supports; returns the files and warnings."""
+def default_baseline(runs: pd.DataFrame) -> str | None:
+    """The strategy others are compared against: ``sumo`` (SUMO's own rules, the do-nothing
+    case) when the runs have it, else the first strategy."""
+    if "param.strategy" not in runs or runs.empty:
+        return None
+    strategies = list(dict.fromkeys(runs["param.strategy"].astype(str)))
+    return "sumo" if "sumo" in strategies else strategies[0]
+
+
+def write_report(out_dir: Path, baseline: str | None = None) -> Report:
+    """Write every table and plot the sweep supports; returns the files and warnings.
+    ``baseline``: the strategy every other is compared against [``default_baseline``]."""
     runs = load_runs(out_dir)
+    strategies = set(runs["param.strategy"].astype(str)) if "param.strategy" in runs else set()
+    if baseline is not None and baseline not in strategies:
+        raise ScenarioError(
+            f"--baseline: {baseline!r} is not a strategy of these runs "
+            f"({', '.join(sorted(strategies)) or 'none'})"
+        )
+    baseline = baseline or default_baseline(runs)
     folder = out_dir / "report"
     folder.mkdir(parents=True, exist_ok=True)
     report = Report()
@@ -225,13 +250,13 @@ def write_report(out_dir: Path) -> Report:
             write_atomic(folder / "summary.csv", lambda p: long.to_csv(p, index=False))
         )
         report.files.append(write_text(folder / "summary.md", summary_markdown(runs, long)))
-    comp = comparisons(runs)
+    comp = comparisons(runs, baseline) if baseline else pd.DataFrame()
     if not comp.empty:
         report.files.append(
             write_atomic(folder / "comparisons.csv", lambda p: comp.to_csv(p, index=False))
         )
         caption = (
-            "Each strategy minus gameplan on the same seeds (same demand and drivers): mean "
+            f"Each strategy minus {baseline} on the same seeds (same demand and drivers): mean "
             "difference, Wilcoxon signed-rank p value, Holm-adjusted across the strategies of a "
             "cell and metric; n = common seeds."
         )

@@ -10,6 +10,7 @@ goes on; a worker that dies takes only its run with it (retried once).
 from __future__ import annotations
 
 import json
+import os
 import time
 import traceback
 from collections.abc import Callable
@@ -23,7 +24,6 @@ import pandas as pd
 from ..config.loading import load_scenario
 from ..config.schema import Scenario
 from ..config.sweep_file import RunSpec, Sweep, load_sweep, run_key
-from ..model.errors import ScenarioError
 from ..run import prepare_run, run
 from ..run.files import (
     AUCTIONS,
@@ -36,9 +36,11 @@ from ..run.files import (
     write_parquet,
 )
 from ..run.identity import scenario_digest
-from ..sumo.backend import SumoStartError
 from ..sumo.networks import resolve_network
 from .pool import ExecutorFactory
+from .runs_table import CorruptResult, as_text, normalise, read_runs, read_summary, write_runs
+from .sweep_checks import check_runs
+from .sweep_guard import check_owner, folder_lock, interrupt_once, runs_digest, sweep_identity
 
 
 def content_key(scenario: Scenario, block: str = "") -> str:
@@ -49,33 +51,26 @@ def content_key(scenario: Scenario, block: str = "") -> str:
     return run_key(scenario, block, extra=scenario_digest(scenario, net))
 
 
-def check_runs(sweep: Sweep) -> None:
-    """Check each distinct combination of a sweep against its network and SUMO's option
-    parser (``prepare_run``, with its first seed) before anything runs; ScenarioError
-    naming the run otherwise."""
-    checked: set[str] = set()
-    for spec in sweep.runs:
-        combo = json.dumps([spec.base, spec.block, spec.params], sort_keys=True, default=str)
-        if combo in checked:
-            continue
-        checked.add(combo)
-        try:
-            prepare_run(load_scenario(spec.base, spec.overrides()))
-        except (ScenarioError, SumoStartError) as exc:
-            label = f"{spec.block}: " if spec.block else ""
-            described = ", ".join(f"{k}={v}" for k, v in spec.params.items()) or "(base)"
-            raise ScenarioError(f"run {label}{described} seed {spec.seed}: {exc}") from None
+def load_checked_sweep(
+    path: str | Path, progress: Callable[[int, int], None] | None = None
+) -> Sweep:
+    """A sweep file expanded with content keys and every combination checked up front
+    (once per distinct input set, ``sweep_checks``); ``progress(done, total)`` while checking."""
+    loaded: dict[str, Scenario] = {}
 
+    def key_of(scenario: Scenario, block: str) -> str:
+        key = content_key(scenario, block)
+        loaded[key] = scenario  # each run is loaded once, for its key and its check
+        return key
 
-def load_checked_sweep(path: str | Path) -> Sweep:
-    """A sweep file expanded with content keys and every combination checked up front."""
-    sweep = load_sweep(path, key_of=content_key)
-    check_runs(sweep)
+    sweep = load_sweep(path, key_of=key_of)
+    check_runs(sweep, progress, loaded)
     return sweep
 
 
 def is_complete(run_dir: Path) -> bool:
-    return (run_dir / SUMMARY).is_file()
+    """A run folder with a readable summary.json."""
+    return _finished(run_dir) is not None
 
 
 def execute_run(spec: RunSpec, run_dir: str) -> dict[str, Any]:
@@ -105,7 +100,7 @@ def _row(spec: RunSpec, summary: dict[str, Any]) -> dict[str, Any]:
         "block": spec.block,
         # lists and mappings as their JSON text: table cells that group and compare
         **{
-            f"param.{k}": json.dumps(v, sort_keys=True) if isinstance(v, (dict, list)) else v
+            f"param.{k}": as_text(v) if isinstance(v, (dict, list)) else v
             for k, v in spec.params.items()
         },
         "seed": spec.seed,
@@ -119,18 +114,36 @@ def run_sweep(
     executor_factory: ExecutorFactory,
     resume: bool = False,
     progress: Callable[[int, int, int], None] | None = None,
+    force: bool = False,
 ) -> pd.DataFrame:
     """Execute every run not already complete (with ``resume``), then write
     ``runs.parquet`` and ``auctions.parquet``; returns the runs table.
 
-    With ``resume``, a run is complete if its folder has ``summary.json``, or if it has no
-    folder and an earlier ``runs.parquet`` (say, a committed one) lists it as done. While runs go on,
+    The folder is the sweep's alone (``sweep_guard``): FolderInUse (a ScenarioError) when
+    another sweep runs there now, or when it holds another sweep (or, without ``resume``,
+    this one) unless ``force``. With ``resume``, a run is complete if its folder has a
+    readable ``summary.json`` (a corrupt one is run again), or if it has no folder and an
+    earlier ``runs.parquet`` (say, a committed one) lists it as done. While runs go on,
     ``runs.parquet`` is rewritten (atomically) every ``CHECKPOINT_S`` with the runs finished
-    so far, so an interrupted sweep keeps them. ``progress(done, failed, total)`` is called
-    after each run. A worker that dies takes only its run with it: the executor is rebuilt
-    and the rest go on. ``auctions.parquet`` gathers the runs whose folders are present.
+    so far; on Ctrl-C or SIGTERM (however often repeated) it is written before the workers
+    are stopped. ``progress(done, failed, total)`` is called after each run. A worker that
+    dies takes only its run with it: the executor is rebuilt and the rest go on.
+    ``auctions.parquet`` gathers the runs whose folders are present.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out_dir):
+        check_owner(out_dir, sweep, resume, force)
+        with interrupt_once():
+            return _run_sweep(sweep, out_dir, executor_factory, resume, progress)
+
+
+def _run_sweep(
+    sweep: Sweep,
+    out_dir: Path,
+    executor_factory: ExecutorFactory,
+    resume: bool,
+    progress: Callable[[int, int, int], None] | None,
+) -> pd.DataFrame:
     runs_dir = out_dir / "runs"
     write_json(
         out_dir / SWEEP_SPEC,
@@ -138,6 +151,8 @@ def run_sweep(
             "name": sweep.name,
             "base": sweep.base,
             "axes": sweep.axes,
+            "identity": sweep_identity(sweep),
+            "runs_digest": runs_digest(sweep),
             "runs": [
                 {"key": r.key, "block": r.block, "base": r.base, "params": r.params, "seed": r.seed}
                 for r in sweep.runs
@@ -149,8 +164,8 @@ def run_sweep(
     todo = []
     for spec in sweep.runs:
         run_dir = runs_dir / spec.key
-        if resume and is_complete(run_dir):
-            summary = json.loads((run_dir / SUMMARY).read_text())
+        summary = _finished(run_dir) if resume else None
+        if summary is not None:
             rows[spec.key] = {"status": "done", **_row(spec, summary)}
         elif spec.key in earlier and not run_dir.exists():  # e.g. a fresh clone of the results
             rows[spec.key] = earlier[spec.key]
@@ -164,16 +179,15 @@ def run_sweep(
         if progress:
             progress(len(rows), failed, len(sweep.runs))
         if time.monotonic() - last_checkpoint > CHECKPOINT_S:
-            write_parquet(out_dir / SWEEP_RUNS, _table(rows, sweep))
+            write_runs(out_dir / SWEEP_RUNS, _table(rows, sweep))
             last_checkpoint = time.monotonic()
 
-    report()
     attempts: dict[str, int] = {}
-    while todo:
-        executor = None
-        futures: dict[Future, RunSpec] = {}
-        interrupted = False
-        try:
+    executor = None
+    try:
+        report()
+        while todo:
+            futures: dict[Future, RunSpec] = {}
             executor = executor_factory()
             for spec in todo:
                 futures[executor.submit(execute_run, spec, str(runs_dir / spec.key))] = spec
@@ -195,18 +209,17 @@ def run_sweep(
                 rows[spec.key] = row
                 failed += row["status"] == "failed"
                 report()
-        except KeyboardInterrupt:
-            interrupted = True
-            if executor is not None:
-                stop_executor(executor)
-            write_parquet(out_dir / SWEEP_RUNS, _table(rows, sweep))
-            raise SweepInterrupted(len(rows), len(sweep.runs)) from None
-        finally:
-            if executor is not None and not interrupted:
-                executor.shutdown(wait=True)
-        todo += [s for s in futures.values() if s.key not in rows and s not in todo]
+            executor.shutdown(wait=True)
+            executor = None
+            todo += [s for s in futures.values() if s.key not in rows and s not in todo]
+    except KeyboardInterrupt:
+        # the table first: later interrupts are ignored (interrupt_once) until it is written
+        write_runs(out_dir / SWEEP_RUNS, _table(rows, sweep))
+        if executor is not None:
+            stop_executor(executor)
+        raise SweepInterrupted(len(rows), len(sweep.runs)) from None
     table = _table(rows, sweep)
-    write_parquet(out_dir / SWEEP_RUNS, table)
+    write_runs(out_dir / SWEEP_RUNS, table)
     auctions = [
         pd.read_parquet(runs_dir / s.key / AUCTIONS).assign(key=s.key)
         for s in sweep.runs
@@ -214,7 +227,15 @@ def run_sweep(
     ]
     if auctions:
         write_parquet(out_dir / SWEEP_AUCTIONS, pd.concat(auctions, ignore_index=True))
-    return table
+    return normalise(table)
+
+
+def _finished(run_dir: Path) -> dict[str, Any] | None:
+    """A run folder's summary, or None when it has none or a corrupt one (run it again)."""
+    try:
+        return read_summary(run_dir / SUMMARY)
+    except (FileNotFoundError, CorruptResult):
+        return None
 
 
 #: How often an unfinished sweep saves the runs finished so far [s].
@@ -261,7 +282,12 @@ def _earlier_rows(out_dir: Path) -> dict[str, dict[str, Any]]:
     path = out_dir / SWEEP_RUNS
     if not path.is_file():
         return {}
-    table = pd.read_parquet(path)
+    try:
+        table = read_runs(path)
+    except CorruptResult:  # keep it aside; the run folders say what is done
+        stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+        os.replace(path, out_dir / f"runs.corrupt-{stamp}.parquet")
+        return {}
     if "status" not in table:  # interrupted before any run finished
         return {}
     done = table[table["status"] == "done"]
