@@ -15,6 +15,20 @@ MAX_SEED = 2**31 - 1
 MAX_DURATION_S = 7 * 86400.0
 MAX_VEH_PER_HOUR = 20000.0
 MAX_EPISODE_VEHICLES = 1000
+#: Vehicles one run may plan (expected count; every planned vehicle is held in memory with
+#: its driver from the start): 50,000 is about 14 h at 1,000 veh/h on each of 4 approaches.
+#: ``validate`` of a run at this bound takes seconds and a few hundred MB.
+MAX_PLANNED_VEHICLES = 50_000
+
+
+def check_planned_vehicles(expected: float, key: str, how: str) -> None:
+    """ScenarioError naming ``key`` when a run would plan more than MAX_PLANNED_VEHICLES."""
+    if expected > MAX_PLANNED_VEHICLES:
+        raise ScenarioError(
+            f"{key}: {how} plans about {expected:,.0f} vehicles in one run; at most "
+            f"{MAX_PLANNED_VEHICLES:,} (lower the demand or duration_s, or split the period "
+            "into several runs)"
+        )
 
 
 def check_values(s: Scenario) -> None:
@@ -73,6 +87,12 @@ def check_values(s: Scenario) -> None:
         f"episodes must fit in a week ({MAX_DURATION_S:g} s)",
     )
     need(d.episode_interval_s > 0, "demand.episode_interval_s", "must be > 0")
+    if d.mode == "episode":
+        check_planned_vehicles(
+            d.episode_count * d.episode_vehicles,
+            "demand.episode_count",
+            f"{d.episode_count} episodes of {d.episode_vehicles} vehicles",
+        )
     need(d.episode_jitter_s >= 0, "demand.episode_jitter_s", "must be >= 0")
     share = s.drivers.aggressive_share
     need(0.0 <= share <= 1.0, "drivers.aggressive_share", f"must be in [0, 1], got {share}")

@@ -109,7 +109,8 @@ def _noisy(params: dict[str, float], noise: np.ndarray) -> dict[str, float]:
     out = {}
     for (name, value), e in zip(params.items(), noise, strict=False):
         lo, hi = PARAM_BOUNDS[name]
-        out[name] = round(float(np.clip(value * (1.0 + e), lo, hi)), 4)
+        # min/max: np.clip's result for a scalar, without its call overhead (~5 us each)
+        out[name] = round(min(max(float(value * (1.0 + e)), lo), hi), 4)
     return out
 
 
@@ -130,12 +131,21 @@ def draw_drivers(
     else:
         is_aggr = rng.random(n) < aggressive_share
     u = rng.random(n)
-    drivers = []
-    for aggr, ui in zip(is_aggr, u, strict=True):
-        cls = AGGRESSIVE if aggr else CONSERVATIVE
+    # per class, as arrays: the same numpy arithmetic as DriverClass.vtype_params on each
+    # driver's valuation (np.round of arrays and of scalars agree), ~10x faster
+    made = {}
+    for cls, members in ((AGGRESSIVE, is_aggr), (CONSERVATIVE, ~is_aggr)):
         lo, hi = cls.valuation_range
-        v = round(lo + ui * (hi - lo), 6)
-        drivers.append(Driver(cls.name, v, cls.vtype_params(v), cls.color))
+        v = np.round(lo + u[members] * (hi - lo), 6)
+        w = np.zeros_like(v) if hi == lo else (v - lo) / (hi - lo)
+        params = {k: np.round(a + w * (b - a), 4) for k, (a, b) in cls.params.items()}
+        styles = [dict(zip(params, row, strict=True)) for row in zip(*params.values(), strict=True)]
+        made[cls.name] = zip(v, styles, strict=True)
+    drivers = []
+    for aggr in is_aggr:
+        cls = AGGRESSIVE if aggr else CONSERVATIVE
+        v, style = next(made[cls.name])
+        drivers.append(Driver(cls.name, v, style, cls.color))
     return drivers
 
 

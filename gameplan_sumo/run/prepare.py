@@ -13,8 +13,9 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..config.checks import check_planned_vehicles
 from ..config.schema import Scenario
-from ..drivers.demand import PlannedVehicle, plan_vehicles
+from ..drivers.demand import PlannedVehicle, approach_rates, plan_vehicles
 from ..model.errors import ScenarioError
 from ..model.network import NetworkModel
 from ..sumo.netread import load_network_model
@@ -145,6 +146,7 @@ def prepare_run(
         given = read_route_files(
             files, net_path, _option_files(s, "additional-files"), s.duration_s
         )
+    _check_planned(s, network, given)
     try:
         vehicles = plan_vehicles(s.demand, s.drivers, s.duration_s, network, s.seeds, given)
     except ValueError as exc:
@@ -160,6 +162,19 @@ def prepare_run(
     with tempfile.TemporaryDirectory(prefix="gameplan-sumo-check-") as tmp:
         check_options(prep.our_options(), prep.user_options(), Path(tmp), allow_option_override)
     return prep
+
+
+def _check_planned(s: Scenario, network: NetworkModel, given: list) -> None:
+    """Refuse a run that would plan more than MAX_PLANNED_VEHICLES, before planning any."""
+    if s.demand.mode == "routes":
+        check_planned_vehicles(len(given), "demand.route_files", "the given route files")
+    elif s.demand.mode == "flow":
+        per_hour = sum(approach_rates(s.demand, network).values())
+        check_planned_vehicles(
+            per_hour * s.duration_s / 3600.0,
+            "demand.veh_per_hour",
+            f"{per_hour:g} veh/h over all approaches for {s.duration_s:g} s",
+        )
 
 
 def _extra_files(s: Scenario) -> tuple[Path, ...]:
