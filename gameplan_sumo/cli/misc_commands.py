@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 from pathlib import Path
 
 import click
@@ -43,7 +44,28 @@ def networks_build(name: str | None, out_dir: Path) -> None:
             fail(str(exc))
 
 
-@main.command()
+def _check_port(host: str, port: int) -> None:
+    """Exit 2 with a clear message when HOST:PORT cannot be bound (taken, or no such
+    address), before the server starts (it would log a traceback-like error, exit 3)."""
+    import socket
+
+    try:
+        family, kind, proto, _, address = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0]
+        with socket.socket(family, kind, proto) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server does
+            probe.bind(address)
+    except OSError as exc:
+        taken = getattr(exc, "errno", None) == errno.EADDRINUSE
+        why = "is in use (another server runs there?)" if taken else f"cannot be bound ({exc})"
+        fail(f"--port {port}: {host}:{port} {why}; give another --port or --host")
+
+
+@main.command(
+    epilog="""\b
+Examples:
+  gameplan-sumo serve --port 8080
+  curl http://127.0.0.1:8080/openapi.json"""
+)
 @click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind.")
 @click.option("--port", type=click.IntRange(0, 65535), default=8080, show_default=True)
 @click.option(
@@ -62,6 +84,7 @@ def serve(host: str, port: int, config_file: Path | None, token_file: Path | Non
     from ..service.server import serve as serve_forever
     from ..sumo.netread import load_network_model
 
+    _check_port(host, port)
     try:
         serve_forever(host, port, config_file, token_file, reader=load_network_model)
     except ScenarioError as exc:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 from ..behavior import INDICATORS, available_profiles
 from ..behavior.bids import BID_MEMORY_MODES
 from ..control import available_strategies
@@ -21,6 +23,31 @@ MAX_EPISODE_VEHICLES = 1000
 MAX_PLANNED_VEHICLES = 50_000
 
 
+#: A scenario's name names its result folders (``results/<name>/...``).
+MAX_NAME_LENGTH = 100
+_UNSAFE_IN_NAME = re.compile(r"[/\\:*?\"<>|\x00-\x1f\x7f]")
+
+
+def check_name(name: str) -> None:
+    """ScenarioError unless ``name`` is one safe folder name: no path separator or other
+    character a file system refuses, not ``.``/``..`` or hidden, at most MAX_NAME_LENGTH."""
+    why = ""
+    if not name.strip():
+        why = "is empty"
+    elif _UNSAFE_IN_NAME.search(name):
+        bad = _UNSAFE_IN_NAME.search(name).group()  # type: ignore[union-attr]
+        why = f"contains {bad!r} (a path or a character file systems refuse)"
+    elif name.startswith(".") or name != name.strip():
+        why = "starts with a dot or has spaces at its ends"
+    elif len(name) > MAX_NAME_LENGTH:
+        why = f"is {len(name)} characters long (at most {MAX_NAME_LENGTH})"
+    if why:
+        raise ScenarioError(
+            f"name: {name[:60]!r}{'...' if len(name) > 60 else ''} {why}; the name is one "
+            "folder under results/ (letters, digits, - _ . and spaces)"
+        )
+
+
 def check_planned_vehicles(expected: float, key: str, how: str) -> None:
     """ScenarioError naming ``key`` when a run would plan more than MAX_PLANNED_VEHICLES."""
     if expected > MAX_PLANNED_VEHICLES:
@@ -38,6 +65,7 @@ def check_values(s: Scenario) -> None:
         if not ok:
             raise ScenarioError(f"{key}: {msg}")
 
+    check_name(s.name)
     need(
         s.schema_version == SCHEMA_VERSION,
         "schema_version",

@@ -204,6 +204,8 @@ def resolve_network(network: str, base_dir: str | None = None) -> Path:
             f"network: {network!r} is neither a bundled network "
             f"({', '.join(BUNDLED)}) nor an existing file"
         )
+    if not path.is_file():
+        raise ScenarioError(f"network: {path} is a folder, not a file (give its .net.xml)")
     if not path.name.endswith((".net.xml", ".net.xml.gz")):
         raise ScenarioError(f"network: {path} is not a SUMO network (expected a .net.xml file)")
     return path.resolve()
