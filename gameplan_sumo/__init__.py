@@ -27,7 +27,7 @@ __version__ = "0.1.0"
 
 #: Names served lazily from ``gameplan_sumo.api`` (imported on first use, by name, so that
 #: no layer below reaches the API through this package's ``__version__``).
-_API = ("compare", "sweep", "scenario", "RunResult", "ScenarioError")
+_API = ("compare", "sweep", "scenario", "RunResult", "RunsFailed", "ScenarioError")
 
 __all__ = ["__version__", "run", *_API]
 
@@ -38,11 +38,38 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'gameplan_sumo' has no attribute {name!r}")
 
 
+def __dir__() -> list[str]:
+    """``dir(gameplan_sumo)``: the API (``run``, ``compare``, ``sweep`` ...) besides the rest."""
+    here = dict(globals())
+    loaded = [
+        n
+        for n, v in here.items()
+        if isinstance(v, types.ModuleType) and v.__name__.startswith(__name__ + ".")
+    ]
+    return sorted({*__all__, *loaded, *(n for n in here if n.startswith("__"))})
+
+
 class _RunEntry:
     """``gameplan_sumo.run``: called, the API's :func:`gameplan_sumo.api.run`; otherwise the
-    ``gameplan_sumo.run`` package (``gameplan_sumo.run.prepare_run``, its submodules)."""
+    ``gameplan_sumo.run`` package (``gameplan_sumo.run.prepare_run``, its submodules).
+    ``help()`` and ``inspect.signature`` show the API function's (importing it then)."""
 
-    __doc__ = "Simulate a scenario once: gameplan_sumo.run('intersection', strategy='gameplan')."
+    @property
+    def __doc__(self) -> str | None:  # type: ignore[override]
+        import inspect
+
+        run = importlib.import_module("gameplan_sumo.api").run
+        return f"run{inspect.signature(run)}\n\n{inspect.getdoc(run)}"
+
+    @property
+    def __signature__(self) -> Any:
+        import inspect
+
+        return inspect.signature(importlib.import_module("gameplan_sumo.api").run)
+
+    @property
+    def __wrapped__(self) -> Any:
+        return importlib.import_module("gameplan_sumo.api").run
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
         return importlib.import_module("gameplan_sumo.api").run(*args, **kwargs)

@@ -24,6 +24,7 @@ import pandas as pd
 
 from .config.loading import load_scenario
 from .config.schema import Scenario
+from .config.sweep_file import yaml_text
 from .model.errors import ScenarioError
 from .run import RunSummary, prepare_run
 from .run import run as run_prepared
@@ -40,7 +41,7 @@ from .study.compare import (
 from .study.pool import ExecutorFactory, local_executor
 from .study.sweep import load_checked_sweep, run_sweep
 
-__all__ = ["RunResult", "compare", "run", "sweep"]
+__all__ = ["RunResult", "RunsFailed", "compare", "run", "sweep"]
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,19 @@ class RunResult:
     folder: Path
     #: The typed summary (``summary.collisions``, ``summary.trips.mean_time_loss_s``, ...).
     summary: RunSummary
+
+    def _repr_markdown_(self) -> str:
+        """In a notebook: the run's main figures as a small table."""
+        return _figures_markdown(self)
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(
+            f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
+            for k, v in _figures(self)
+        )
+        return f"<table><caption>{html.escape(str(self.folder))}</caption>{rows}</table>"
 
     @cached_property
     def summary_row(self) -> pd.DataFrame:
@@ -75,6 +89,34 @@ class RunResult:
         return pd.read_parquet(path) if path.is_file() else pd.DataFrame()
 
 
+#: The figures a RunResult shows in a notebook.
+SHOWN = (
+    "scenario",
+    "strategy",
+    "seed",
+    "vehicles_planned",
+    "vehicles_arrived",
+    "collisions",
+    "deadlocks",
+    "mean_time_loss_s",
+    "throughput_veh_h",
+)
+
+
+def _figures(result: RunResult) -> list[tuple[str, str]]:
+    flat = result.summary.to_dict()
+    return [
+        (k, f"{flat[k]:.4g}" if isinstance(flat[k], float) else str(flat[k]))
+        for k in SHOWN
+        if flat.get(k) is not None
+    ]
+
+
+def _figures_markdown(result: RunResult) -> str:
+    lines = [f"Run `{result.folder}`", "", "| figure | value |", "|---|---|"]
+    return "\n".join(lines + [f"| {k} | {v} |" for k, v in _figures(result)]) + "\n"
+
+
 def overrides_from(fields: Mapping[str, Any]) -> list[str]:
     """Keyword overrides as ``key=value`` strings (nested dicts become dotted keys)."""
     out: list[str] = []
@@ -87,7 +129,7 @@ def overrides_from(fields: Mapping[str, Any]) -> list[str]:
             for k, v in value.items():
                 out.append(f"{prefix}.{k}={json.dumps(v)}")
         else:
-            out.append(f"{prefix}={json.dumps(value, default=str)}")
+            out.append(f"{prefix}={yaml_text(value)}")
 
     for key, value in fields.items():
         walk(key, value)
@@ -166,6 +208,15 @@ def _read_summary(folder: Path) -> RunSummary:
     return RunSummary(**kwargs)
 
 
+class RunsFailed(RuntimeError):
+    """Some runs of a ``compare`` or ``sweep`` failed (``allow_failed=False``, the default).
+    ``.result``: the Comparison or the runs table all the same; ``.failed``: their rows."""
+
+    def __init__(self, message: str, result: Any, failed: pd.DataFrame) -> None:
+        super().__init__(message)
+        self.result, self.failed = result, failed
+
+
 def compare(
     scenario_arg: str | Path,
     strategies: Sequence[str] = DEFAULT_STRATEGIES,
@@ -175,6 +226,7 @@ def compare(
     out: str | Path | None = None,
     workers: int | None = None,
     resume: bool = True,
+    allow_failed: bool = False,
     **overrides: Any,
 ) -> Comparison:
     """Every strategy on seeds 1..``seeds`` of one scenario, side by side.
@@ -182,11 +234,18 @@ def compare(
     Returns a Comparison: ``.table`` (numeric: strategy, metric, mean, ci_low, ci_high, n,
     interval, mean_difference, p_value, p_adjusted), ``.markdown``, ``.runs`` (one row per
     run), ``.files`` (compare.md/csv/png in ``out``), ``.warnings``. Runs already finished
-    in ``out`` are kept (``resume``)."""
+    in ``out`` are kept (``resume``). ``baseline``: the strategy the others are compared
+    against [the first]. A failed run raises RunsFailed unless ``allow_failed``.
+
+    Runs go to worker processes (``workers``, default: one per core), which import the
+    calling script again: in a script, call this under ``if __name__ == "__main__":``."""
+    _refuse_in_worker()
     sweep_spec = compare_sweep(scenario_arg, list(strategies), seeds, overrides_from(overrides))
     name = load_scenario(scenario_arg).name
     folder = Path(out) if out else default_compare_folder(sweep_spec, name)
-    return run_compare(sweep_spec, folder, _pool(workers), baseline=baseline, resume=resume)
+    result = run_compare(sweep_spec, folder, _pool(workers), baseline=baseline, resume=resume)
+    _raise_failed(result.runs, result, allow_failed)
+    return result
 
 
 def sweep(
@@ -195,13 +254,64 @@ def sweep(
     *,
     workers: int | None = None,
     resume: bool = False,
+    force: bool = False,
+    allow_failed: bool = False,
     executor: ExecutorFactory | None = None,
 ) -> pd.DataFrame:
     """Run a sweep file (every combination checked first) into ``out``; returns runs.parquet's
-    table (one row per run: status, parameters, seed, every summary figure)."""
+    table (one row per run: status, parameters, seed, every summary figure).
+
+    ``resume`` finishes this sweep in ``out``; another sweep there raises ScenarioError
+    unless ``force``. A failed run raises RunsFailed unless ``allow_failed``. Worker
+    processes import the calling script again: call this under ``if __name__ == "__main__":``."""
+    _refuse_in_worker()
     spec = load_checked_sweep(sweep_file)
-    return run_sweep(spec, Path(out), executor or _pool(workers), resume=resume)
+    table = run_sweep(spec, Path(out), executor or _pool(workers), resume=resume, force=force)
+    _raise_failed(table, table, allow_failed)
+    return table
+
+
+def _raise_failed(runs: pd.DataFrame, result: Any, allow_failed: bool) -> None:
+    failed = runs[runs["status"] == "failed"] if "status" in runs else runs.iloc[:0]
+    if len(failed) and not allow_failed:
+        first = failed["error"].iloc[0] if "error" in failed else "?"
+        raise RunsFailed(
+            f"{len(failed)} of {len(runs)} runs failed (first: {first}); the rows are in "
+            "runs.parquet, each folder has error.json (allow_failed=True returns the rest)",
+            result,
+            failed,
+        )
+
+
+#: What an unguarded script that starts worker processes is told.
+GUARD_MESSAGE = (
+    "worker processes could not start: each imports the calling script again, and this "
+    "script calls gameplan_sumo.compare/sweep when imported. Put those calls under "
+    '`if __name__ == "__main__":` (see the user guide, docs/guide/api.md)'
+)
+
+
+def _refuse_in_worker() -> None:
+    """RuntimeError while a spawned worker imports the parent's main script
+    (multiprocessing's bootstrapping phase): an unguarded script calling compare/sweep
+    from there would start workers of its own, without end."""
+    import multiprocessing
+
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        raise RuntimeError(GUARD_MESSAGE)
 
 
 def _pool(workers: int | None) -> ExecutorFactory:
-    return local_executor(workers or os.cpu_count() or 1)
+    """A process pool factory whose first pool is known to start its workers (RuntimeError
+    telling the user to add the ``__main__`` guard otherwise)."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    factory = local_executor(workers or os.cpu_count() or 1)
+    first = factory()
+    try:
+        first.submit(os.getpid).result(timeout=300)
+    except BrokenProcessPool:
+        first.shutdown(wait=False, cancel_futures=True)
+        raise RuntimeError(GUARD_MESSAGE) from None
+    ready = [first]
+    return lambda: ready.pop() if ready else factory()

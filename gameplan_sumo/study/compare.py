@@ -63,6 +63,20 @@ class Comparison:
     files: list[Path] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
 
+    def _repr_markdown_(self) -> str:
+        """In a notebook: the table as ``compare`` prints it, and the warnings."""
+        notes = "".join(f"\n> warning: {w}\n" for w in self.warnings)
+        return (self.markdown or "(no finished run)\n") + notes
+
+    def _repr_html_(self) -> str:
+        if self.table.empty:
+            return "<p>(no finished run)</p>"
+        cells = self.table.assign(cell=[_cell(r) for _, r in self.table.iterrows()])
+        wide = cells.pivot_table(
+            index="metric", columns="strategy", values="cell", aggfunc="first", sort=False
+        )
+        return wide.to_html()
+
 
 def arm_label(params: dict[str, Any]) -> str:
     """A compared arm's name: its strategy, and its ``signals`` when compare varies them."""
