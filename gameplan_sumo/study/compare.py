@@ -27,6 +27,7 @@ from ..run.files import write_atomic, write_text
 from .compare_figure import plot_compare
 from .junction_diff import junction_differences, junction_markdown, junction_runs
 from .pool import ExecutorFactory
+from .report import fixed_text
 from .sweep import content_key, run_sweep
 from .sweep_checks import check_runs
 from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, comparisons, summary_long
@@ -45,8 +46,9 @@ COMPARE_METRICS = (
     "deadlocks",
     "mean_time_loss_s",
     "total_delay_veh_h",
+    "arrived_share",
     "vehicles_arrived",
-    "throughput_veh_h",
+    "served_veh_h",
     "defections",
     "time_welfare",
 )
@@ -78,9 +80,10 @@ class Comparison:
         return wide.to_html()
 
 
-def arm_label(params: dict[str, Any]) -> str:
-    """A compared arm's name: its strategy, and its ``signals`` when compare varies them."""
-    if "signals" not in params:
+def arm_label(params: dict[str, Any], signals_vary: bool = True) -> str:
+    """A compared arm's name: its strategy, and its ``signals`` when compare varies them
+    (``--signals``; one value for every arm, as with ``--set signals=...``, is no arm)."""
+    if "signals" not in params or not signals_vary:
         return str(params["strategy"])
     return f"{params['strategy']}, signals {params['signals']}"
 
@@ -88,7 +91,7 @@ def arm_label(params: dict[str, Any]) -> str:
 def as_arms(runs: pd.DataFrame) -> pd.DataFrame:
     """``runs`` with one ``param.strategy`` per compared arm (strategy and signals), so that
     the tables compare arms as they compare strategies."""
-    if "param.signals" not in runs:
+    if "param.signals" not in runs or runs["param.signals"].astype(str).nunique() < 2:
         return runs
     labels = [
         arm_label({"strategy": st, "signals": sg})
@@ -161,9 +164,10 @@ def run_compare(
     table and figure there. ``baseline``: an arm, or a strategy (its arm with the first
     signals value) [default: the first arm]. ``force``: write into a folder that holds
     another comparison (see ``run_sweep``)."""
-    strategies = list(dict.fromkeys(arm_label(r.params) for r in sweep.runs))
+    vary = len({str(r.params.get("signals")) for r in sweep.runs}) > 1
+    strategies = list(dict.fromkeys(arm_label(r.params, vary) for r in sweep.runs))
     # a strategy's first arm (reversed: the first one written wins)
-    first = {r.params["strategy"]: arm_label(r.params) for r in reversed(sweep.runs)}
+    first = {r.params["strategy"]: arm_label(r.params, vary) for r in reversed(sweep.runs)}
     baseline = first.get(baseline, baseline) if baseline else strategies[0]
     if baseline not in strategies:
         raise ScenarioError(f"--baseline: {baseline!r} is not among {', '.join(strategies)}")
@@ -223,9 +227,7 @@ def write_comparison(
     result.files.append(
         write_atomic(out_dir / "compare.csv", lambda p: table.to_csv(p, index=False))
     )
-    figure = plot_compare(table, strategies, out_dir / "compare.png")
-    if figure is not None:
-        result.files.append(figure)
+    result.files += plot_compare(table, strategies, out_dir / "compare.png", fixed_text(done))
     if not junctions.empty:
         result.files.append(
             write_atomic(out_dir / JUNCTION_TABLE, lambda p: junctions.to_csv(p, index=False))
@@ -265,18 +267,19 @@ def comparison_markdown(
         cells = [_cell(by[s]) if s in by else "n/a" for s in strategies]
         cells += [_difference(by.get(s)) for s in others]
         lines.append(f"| {m.label} [{m.unit}] | " + " | ".join(cells) + " |")
-    scenario = runs["scenario"].iloc[0] if "scenario" in runs and len(runs) else ""
     seeds = sorted(runs["seed"].unique()) if len(runs) else []
-    fixed = [f"scenario `{scenario}`", f"seeds {_seed_range(seeds)} for every strategy"]
+    fixed = [fixed_text(runs, code=True), f"seeds {_seed_range(seeds)} for every strategy"]
     for key in ("duration_s", "demand_mode", "aggressive_share", "step_length_s"):
-        if key in runs and runs[key].astype(str).nunique() == 1:
+        if key in runs and runs[key].astype(str).nunique() == 1 and f"param.{key}" not in runs:
             fixed.append(f"`{key}={runs[key].iloc[0]}`")
     caption = (
         f"Mean [95 % interval] over n = {len(seeds)} seeds: "
         + "; ".join(INTERVALS[k] for k in sorted(methods))
         + f". Differences: strategy minus {baseline} on the same seeds, mean difference "
         "(Wilcoxon signed-rank p value, Holm-adjusted across the strategies of a metric). "
-        "Conflicts are vehicle pairs from SUMO's SSM device; welfare v/t only under an auction."
+        "Conflicts are vehicle pairs from SUMO's SSM device; welfare v/t only under an auction. "
+        "Throughput on the demand period: vehicles arrived per hour of duration_s (the demand "
+        "itself when every vehicle arrives)."
     )
     return "Fixed: " + ", ".join(fixed) + "\n\n" + "\n".join(lines) + "\n\n" + caption + "\n"
 

@@ -10,19 +10,22 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..run.files import write_atomic
+from .figures import save_figure
 from .tables import INTERVALS, METRIC_BY_KEY
 
 
-def plot_compare(table: pd.DataFrame, strategies: Sequence[str], path: Path) -> Path | None:
-    """Write ``path`` (PNG) from a comparison table; None when there is nothing to plot."""
+def plot_compare(
+    table: pd.DataFrame, strategies: Sequence[str], path: Path, fixed: str = ""
+) -> list[Path]:
+    """Write ``path`` (PNG) and its SVG from a comparison table, the caption naming the
+    intervals and ``fixed`` (every parameter held fixed); [] when there is nothing to plot."""
     metrics = [
         m
         for m in dict.fromkeys(table["metric"])
         if table.loc[table["metric"] == m, "mean"].notna().any()
     ]
     if not metrics:
-        return None
+        return []
     import matplotlib
 
     matplotlib.use("Agg")
@@ -61,8 +64,11 @@ def plot_compare(table: pd.DataFrame, strategies: Sequence[str], path: Path) -> 
         ax.set_visible(False)
     methods = sorted({INTERVALS[k] for k in table["interval"].dropna().unique()})
     n = int(table["n"].max()) if len(table) else 0
-    fig.suptitle(f"Error bars: {'; '.join(methods)} (n = {n} seeds)", fontsize=8)
-    fig.tight_layout()
-    write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    caption = (
+        f"One panel per figure, one bar per arm (mean) with its 95 % interval: "
+        f"{'; '.join(methods)}; n = {n} seeds per arm, the same seeds for every arm."
+        + (f" Fixed: {fixed}." if fixed else "")
+    )
+    written = save_figure(fig, path, caption)
     plt.close(fig)
-    return path
+    return written

@@ -3,16 +3,18 @@
 ``gameplan-sumo report DIR`` reads ``DIR/runs.parquet`` and writes into ``DIR/report/``:
 
 - ``summary.csv``: one row per cell (block and parameters) and metric, numeric ``mean``,
-  ``ci_low``, ``ci_high``, ``n`` and the interval used; ``summary.md``: the same, one row per
-  cell, with a caption;
-- ``comparisons.csv|md``: every strategy against ``gameplan`` on common seeds (mean
-  difference, Wilcoxon signed-rank p value, Holm-adjusted p value, n);
+  ``ci_low``, ``ci_high``, ``n`` and the interval used (the wide table); ``summary.md``:
+  one narrow table per metric family (one row per cell), each with a caption;
+- ``comparisons.csv|md``: every strategy against the baseline (``--baseline``; default
+  ``sumo``, the do-nothing case, when the sweep has it) on common seeds (mean difference,
+  Wilcoxon signed-rank p value, Holm-adjusted p value, n);
 - ``auctions_table.md``: the paper's ``comp_auctions`` shape: strategies x (block: value), the
   share of episodes with a collision [%] (per 1000 vehicles for flow runs);
 - ``accuracy_table.md``: the paper's ``accuracy`` shape: strategies x vehicles per episode,
   collision / deadlock / success rates [%];
-- ``collisions_vs_aggressive_share.png`` and ``time_loss_vs_density.png`` where the sweep
-  varies those parameters.
+- ``collisions_vs_aggressive_share.png|svg`` and ``time_loss_vs_density.png|svg`` where the
+  sweep varies those parameters (PNG at 200 dpi; the caption, with every fixed parameter,
+  under the plot).
 """
 
 from __future__ import annotations
@@ -25,8 +27,10 @@ import pandas as pd
 
 from ..model.errors import ScenarioError
 from ..run.files import SUMMARY, SWEEP_RUNS, write_atomic, write_text
+from .figures import save_figure
 from .runs_table import VALUE_PREFIX, read_runs, read_summary
 from .tables import (
+    FAMILIES,
     INTERVALS,
     METRIC_BY_KEY,
     METRICS,
@@ -37,6 +41,7 @@ from .tables import (
     constant_params,
     summary_long,
     thin_cells,
+    with_derived,
 )
 
 
@@ -92,25 +97,51 @@ def _method(m: Metric) -> str:
 
 
 def summary_markdown(runs: pd.DataFrame, long: pd.DataFrame) -> str:
-    """One row per cell, one column per metric (mean [low, high]); constant parameters above."""
-    keys = [k for k in cell_keys(runs) if k not in {f"param.{c}" for c in constant_params(runs)}]
-    metrics = [m for m in METRICS if m.key in set(long["metric"])]
-    rows = []
-    for cell, g in long.groupby(cell_keys(runs), dropna=False, sort=False):
-        values = dict(
-            zip(cell_keys(runs), cell if isinstance(cell, tuple) else (cell,), strict=True)
-        )
-        row = {k.removeprefix("param."): _fmt(values[k]) for k in keys}
-        row["seeds"] = str(int(g["n"].max()))
-        for m in metrics:
-            hit = g[g["metric"] == m.key]
-            if len(hit):
-                r = hit.iloc[0]
-                row[f"{m.label} [{m.unit}]"] = _cell(r["mean"], r["ci_low"], r["ci_high"])
-        rows.append(row)
-    table = pd.DataFrame(rows).replace({np.nan: ""})
-    n = f"{long['n'].min()}-{long['n'].max()} seeds per cell" if len(long) else "0"
-    return _markdown(table, _caption(metrics, n), constant_params(runs))
+    """One narrow table per metric family (safety, deadlocks, traffic, drivers and
+    auctions): one row per cell, one column per metric (mean [low, high]), each with its
+    caption; the parameters fixed in every run above them. summary.csv has every figure."""
+    constants = constant_params(runs)
+    keys = [k for k in cell_keys(runs) if k not in {f"param.{c}" for c in constants}]
+    if "block" in runs and not runs["block"].astype(str).str.len().any():
+        keys.remove("block")  # a sweep without blocks
+    present = set(long["metric"])
+    sections = []
+    for family in FAMILIES:
+        metrics = [m for m in METRICS if m.family == family and m.key in present]
+        if not metrics:
+            continue
+        rows = []
+        for cell, g in long.groupby(cell_keys(runs), dropna=False, sort=False):
+            values = dict(
+                zip(cell_keys(runs), cell if isinstance(cell, tuple) else (cell,), strict=True)
+            )
+            row = {k.removeprefix("param."): _fmt(values[k]) for k in keys}
+            row["seeds"] = str(int(g["n"].max()))
+            for m in metrics:
+                hit = g[g["metric"] == m.key]
+                if len(hit):
+                    r = hit.iloc[0]
+                    row[f"{m.label} [{m.unit}]"] = _cell(r["mean"], r["ci_low"], r["ci_high"])
+            rows.append(row)
+        table = pd.DataFrame(rows).replace({np.nan: ""})
+        sub = long[long["metric"].isin([m.key for m in metrics])]
+        n = f"{sub['n'].min()}-{sub['n'].max()} seeds per cell" if len(sub) else "0"
+        sections.append(f"## {family.capitalize()}\n\n" + _markdown(table, _caption(metrics, n)))
+    head = _markdown(pd.DataFrame(), "", constants).strip()
+    return (head + "\n\n" if head else "") + "\n".join(sections)
+
+
+def fixed_text(runs: pd.DataFrame, code: bool = False) -> str:
+    """Every parameter held fixed across the runs (the sweep's ``set`` and one-valued
+    axes, compare's ``--set``), for captions: ``scenario merge, signals=remove``
+    (``code``: each in backticks, for Markdown)."""
+    q = "`" if code else ""
+    fixed = {k: v for k, v in constant_params(runs).items() if k != "strategy"}
+    scenario = runs["scenario"].iloc[0] if "scenario" in runs and len(runs) else ""
+    shown = ([f"scenario {q}{scenario}{q}"] if scenario else []) + [
+        f"{q}{k}={_fmt(v)}{q}" for k, v in fixed.items()
+    ]
+    return ", ".join(shown) or "nothing beyond the base scenario"
 
 
 def _cell(mean: float, low: float, high: float, digits: int = 2) -> str:
@@ -167,20 +198,22 @@ AXIS_LABELS = {
 }
 
 
-def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
+def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> list[Path]:
+    runs = with_derived(runs)
+    fixed = fixed_text(runs)
     if x not in runs or metric.key not in runs:
-        return False
+        return []
     twin = VALUE_PREFIX + x.removeprefix("param.")
     if twin in runs:  # an axis of mixed forms: its numbers (SI units) where it has one
         runs = runs[runs[twin].notna()].assign(**{x: runs[twin]})
     elif not pd.api.types.is_numeric_dtype(runs[x]):
-        return False
+        return []
     # only the blocks that sweep x: elsewhere x is held fixed while other things vary
     runs = pd.concat(
         [b for _, b in runs.groupby("block", sort=False) if x in _varying(b)] or [runs[:0]]
     )
     if runs[x].nunique() < 2:
-        return False
+        return []
     import matplotlib
 
     matplotlib.use("Agg")
@@ -190,11 +223,13 @@ def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
     strategies = list(dict.fromkeys(runs["param.strategy"]))
     xs_all = np.sort(runs[x].astype(float).unique())
     step = float(np.min(np.diff(xs_all))) if len(xs_all) > 1 else 1.0
+    methods: set[str] = set()
     for k, strategy in enumerate(strategies):
         g = runs[runs["param.strategy"] == strategy]
         xs, ms, lo, hi = [], [], [], []
         for value, gv in g.groupby(x, sort=True):
             e = metric.estimate(gv)
+            methods.add(INTERVALS[e.method])
             xs.append(float(value) + (k - (len(strategies) - 1) / 2) * 0.06 * step)
             ms.append(e.mean)
             lo.append(0.0 if np.isnan(e.ci_low) else e.mean - e.ci_low)
@@ -202,16 +237,17 @@ def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
         ax.errorbar(xs, ms, yerr=[lo, hi], marker="o", capsize=3, label=str(strategy))
     ax.set_xlabel(AXIS_LABELS.get(x, x.removeprefix("param.")))
     ax.set_ylabel(f"{metric.label} [{metric.unit}]")
-    ax.set_title(
-        f"error bars: {INTERVALS[_method(metric)]}; series offset sideways to stay apart",
-        fontsize=8,
-    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    caption = (
+        f"{metric.label} [{metric.unit}] against "
+        f"{AXIS_LABELS.get(x, x.removeprefix('param.'))}, one series per strategy (offset "
+        f"sideways to stay apart). Error bars: {'; '.join(sorted(methods))}; "
+        f"{int(runs['seed'].nunique())} seeds per point. Fixed: {fixed}."
+    )
+    written = save_figure(fig, path, caption)
     plt.close(fig)
-    return True
+    return written
 
 
 def default_baseline(runs: pd.DataFrame) -> str | None:
@@ -273,8 +309,7 @@ def write_report(out_dir: Path, baseline: str | None = None) -> Report:
         ("param.demand.veh_per_hour", METRIC_BY_KEY["mean_time_loss_s"], "time_loss_vs_density"),
     )
     for x, metric, name in plots:
-        if _plot(runs, x, metric, folder / f"{name}.png"):
-            report.files.append(folder / f"{name}.png")
+        report.files += _plot(runs, x, metric, folder / f"{name}.png")
     return report
 
 
@@ -286,7 +321,8 @@ def _markdown(table: pd.DataFrame, caption: str = "", constants: dict | None = N
             "",
         ]
     cols = [str(c).removeprefix("param.") for c in table.columns]
-    lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    if cols:
+        lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, row in table.iterrows():
         lines.append("| " + " | ".join(_show(v) for v in row) + " |")
     if caption:

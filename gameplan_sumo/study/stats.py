@@ -5,7 +5,9 @@ tests on common seeds.
   episodes, never outside [0, 1];
 - counts (collisions, deadlocks, defections per run) and counts per exposure (collisions per
   1000 vehicles): exact Poisson (Garwood) interval on the pooled count, never below 0;
-- continuous figures (time loss, welfare): t-interval of the mean across seeds.
+- continuous figures (time loss, welfare): t-interval of the mean across seeds, or where
+  that leaves the figure's range (time loss below 0, a ratio above 1) the percentile
+  bootstrap of the mean, which stays inside it.
 
 Every strategy of a sweep cell runs on the same seeds (the same demand and drivers), so
 strategies are compared pairwise per seed: Wilcoxon signed-rank on the per-seed
@@ -70,6 +72,27 @@ def t_estimate(values: Iterable[float]) -> Estimate:
     x = _finite(values)
     mean, half = mean_ci(x)
     return Estimate(mean, mean - half, mean + half, len(x), "t")
+
+
+#: Bootstrap resamples, and the fixed seed that makes a report the same every time.
+BOOTSTRAP_RESAMPLES = 4000
+BOOTSTRAP_SEED = 20241
+
+
+def bounded_estimate(values: Iterable[float], low: float, high: float) -> Estimate:
+    """Mean across seeds with its t-interval, or, where that interval leaves the metric's
+    range [low, high] (time loss below 0, a ratio above 1), the percentile bootstrap
+    interval of the mean (the mean of values in range stays in range); method
+    ``bootstrap`` then."""
+    e = t_estimate(values)
+    if math.isnan(e.ci_low) or (e.ci_low >= low and e.ci_high <= high):
+        return e
+    x = _finite(values)
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    means = x[rng.integers(0, len(x), size=(BOOTSTRAP_RESAMPLES, len(x)))].mean(axis=1)
+    alpha = (1 - CONFIDENCE) / 2
+    lo, hi = np.quantile(means, [alpha, 1 - alpha])
+    return Estimate(e.mean, max(low, float(lo)), min(high, float(hi)), e.n, "bootstrap")
 
 
 def wilson_interval(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:

@@ -7,6 +7,7 @@ seeds. Estimates pool or average over seeds as :mod:`gameplan_sumo.study.stats` 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -16,11 +17,11 @@ import pandas as pd
 from .stats import (
     Estimate,
     PairedComparison,
+    bounded_estimate,
     holm,
     paired_test,
     proportion_estimate,
     rate_estimate,
-    t_estimate,
 )
 
 #: Fewer seeds than this in a cell earn a warning: its interval says little.
@@ -43,6 +44,10 @@ class Metric:
     per: float = 1.0
     #: Shown scaled (e.g. 100 for a share shown in %).
     scale: float = 1.0
+    #: The range a ``mean`` figure's values lie in (its interval is kept inside it).
+    bounds: tuple[float, float] = (-math.inf, math.inf)
+    #: The table it is shown in (one narrow table per family).
+    family: str = "other"
 
     def estimate(self, cell: pd.DataFrame) -> Estimate:
         if self.kind == "proportion":
@@ -59,7 +64,7 @@ class Metric:
             values = cell[self.key].astype(float).to_numpy()
             e = rate_estimate(values, np.where(np.isnan(values), np.nan, 1.0), 1.0)
         else:
-            e = t_estimate(cell[self.key].astype(float))
+            e = bounded_estimate(cell[self.key].astype(float), *self.bounds)
         s = self.scale
         return Estimate(e.mean * s, e.ci_low * s, e.ci_high * s, e.n, e.method)
 
@@ -67,6 +72,18 @@ class Metric:
         needed = [self.key, self.numerator, self.denominator]
         return all(c is None or c in runs for c in needed) and runs[self.key].notna().any()
 
+
+SAFETY, DEADLOCKS, DELAY, ARRIVALS, BEHAVIOUR = (
+    "safety",
+    "deadlocks",
+    "delay",
+    "arrivals and throughput",
+    "drivers and auctions",
+)
+#: The families in the order a report shows them (one narrow table each).
+FAMILIES = (SAFETY, DEADLOCKS, DELAY, ARRIVALS, BEHAVIOUR)
+NON_NEGATIVE = (0.0, math.inf)
+SHARE = (0.0, 1.0)
 
 METRICS: tuple[Metric, ...] = (
     Metric(
@@ -76,6 +93,7 @@ METRICS: tuple[Metric, ...] = (
         "proportion",
         denominator="episodes",
         scale=100,
+        family=SAFETY,
     ),
     Metric(
         "episode_deadlock_rate",
@@ -84,6 +102,7 @@ METRICS: tuple[Metric, ...] = (
         "proportion",
         denominator="episodes",
         scale=100,
+        family=DEADLOCKS,
     ),
     Metric(
         "episode_success_rate",
@@ -92,6 +111,7 @@ METRICS: tuple[Metric, ...] = (
         "proportion",
         denominator="episodes",
         scale=100,
+        family=SAFETY,
     ),
     Metric(
         "collisions_per_1000_veh",
@@ -101,6 +121,7 @@ METRICS: tuple[Metric, ...] = (
         numerator="collisions",
         denominator="vehicles_departed",
         per=1000,
+        family=SAFETY,
     ),
     Metric(
         "collisions_per_100_auctions",
@@ -110,6 +131,7 @@ METRICS: tuple[Metric, ...] = (
         numerator="collisions",
         denominator="auctions",
         per=100,
+        family=SAFETY,
     ),
     Metric(
         "ttc_conflicts_per_1000_veh",
@@ -119,6 +141,7 @@ METRICS: tuple[Metric, ...] = (
         numerator="ttc_conflicts",
         denominator="vehicles_departed",
         per=1000,
+        family=SAFETY,
     ),
     Metric(
         "pet_conflicts_per_1000_veh",
@@ -128,30 +151,128 @@ METRICS: tuple[Metric, ...] = (
         numerator="pet_conflicts",
         denominator="vehicles_departed",
         per=1000,
+        family=SAFETY,
     ),
-    Metric("min_ttc_p05_s", "5th percentile of the minimum TTC", "s", "mean"),
-    Metric("collisions", "collisions", "per run", "count"),
-    Metric("deadlocks", "deadlocks", "per run", "count"),
-    Metric("deadlocks_unresolved", "unresolved deadlocks", "per run", "count"),
-    Metric("deadlocks_in_cycles", "deadlocks in a waits-for cycle", "per run", "count"),
-    Metric("gridlock_cycles", "waits-for cycles found by the controller", "per run", "count"),
-    Metric("forced_releases", "watchdog releases", "per run", "count"),
-    Metric("defections", "defections", "per run", "count"),
-    Metric("time_welfare", "welfare v/t", "1/s per vehicle", "mean"),
-    Metric("welfare_efficiency", "welfare efficiency", "ratio to the best order", "mean"),
-    Metric("mean_welfare", "welfare per auction (sizes differ)", "sum v alpha", "mean"),
-    Metric("mean_time_loss_s", "mean time loss", "s", "mean"),
-    Metric("total_delay_veh_h", "total delay (every planned vehicle)", "veh h", "mean"),
-    Metric("p95_time_loss_s", "p95 time loss", "s", "mean"),
-    Metric("throughput_veh_h", "throughput", "veh/h", "mean"),
-    Metric("vehicles_arrived", "vehicles arrived", "per run", "mean"),
+    Metric(
+        "min_ttc_p05_s",
+        "5th percentile of the minimum TTC",
+        "s",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=SAFETY,
+    ),
+    Metric("collisions", "collisions", "per run", "count", family=SAFETY),
+    Metric("deadlocks", "deadlocks", "per run", "count", family=DEADLOCKS),
+    Metric("deadlocks_unresolved", "unresolved deadlocks", "per run", "count", family=DEADLOCKS),
+    Metric(
+        "deadlocks_in_cycles",
+        "deadlocks in a waits-for cycle",
+        "per run",
+        "count",
+        family=DEADLOCKS,
+    ),
+    Metric(
+        "gridlock_cycles",
+        "waits-for cycles found by the controller",
+        "per run",
+        "count",
+        family=DEADLOCKS,
+    ),
+    Metric("forced_releases", "watchdog releases", "per run", "count", family=DEADLOCKS),
+    Metric("defections", "defections", "per run", "count", family=BEHAVIOUR),
+    Metric(
+        "time_welfare",
+        "welfare v/t",
+        "1/s per vehicle",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=BEHAVIOUR,
+    ),
+    Metric(
+        "welfare_efficiency",
+        "welfare efficiency (<= 1: the best order by true valuation is 1)",
+        "ratio",
+        "mean",
+        bounds=SHARE,
+        family=BEHAVIOUR,
+    ),
+    Metric(
+        "mean_welfare",
+        "welfare per auction (sizes differ)",
+        "sum v alpha",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=BEHAVIOUR,
+    ),
+    Metric("mean_time_loss_s", "mean time loss", "s", "mean", bounds=NON_NEGATIVE, family=DELAY),
+    Metric(
+        "total_delay_veh_h",
+        "total delay (every planned vehicle)",
+        "veh h",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=DELAY,
+    ),
+    Metric("p95_time_loss_s", "p95 time loss", "s", "mean", bounds=NON_NEGATIVE, family=DELAY),
+    Metric(
+        "arrived_share",
+        "vehicles arrived",
+        "% of planned",
+        "proportion",
+        denominator="vehicles_planned",
+        scale=100,
+        family=ARRIVALS,
+    ),
+    Metric(
+        "vehicles_arrived",
+        "vehicles arrived",
+        "per run",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=ARRIVALS,
+    ),
+    Metric(
+        "served_veh_h",
+        "throughput on the demand period (arrivals / duration_s)",
+        "veh/h",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=ARRIVALS,
+    ),
+    Metric(
+        "throughput_veh_h",
+        "throughput to the run's end (arrivals / simulated time)",
+        "veh/h",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=ARRIVALS,
+    ),
 )
 METRIC_BY_KEY = {m.key: m for m in METRICS}
 INTERVALS = {
     "t": "95 % t-interval of the mean across seeds",
+    "bootstrap": "95 % percentile bootstrap of the mean across seeds (where a t-interval "
+    "would leave the figure's range)",
     "wilson": "95 % Wilson interval on the episodes pooled over seeds",
     "poisson": "95 % exact Poisson interval on the count pooled over seeds",
 }
+
+
+def with_derived(runs: pd.DataFrame) -> pd.DataFrame:
+    """``runs`` with the figures derived from others: ``arrived_share`` (arrived / planned)
+    and ``served_veh_h`` (arrivals per hour of the demand period ``duration_s``: on fixed
+    demand where every vehicle arrives, the demand itself, whatever the last one's time)."""
+    out = runs
+    if {"vehicles_arrived", "vehicles_planned"} <= set(runs) and "arrived_share" not in runs:
+        planned = runs["vehicles_planned"].astype(float)
+        share = runs["vehicles_arrived"].astype(float) / planned.where(planned > 0)
+        out = out.assign(arrived_share=share)
+    if {"vehicles_arrived", "duration_s"} <= set(runs) and "served_veh_h" not in runs:
+        hours = runs["duration_s"].astype(float) / 3600.0
+        out = out.assign(
+            served_veh_h=runs["vehicles_arrived"].astype(float) / hours.where(hours > 0)
+        )
+    return out
 
 
 def param_columns(runs: pd.DataFrame) -> list[str]:
@@ -175,6 +296,7 @@ def constant_params(runs: pd.DataFrame) -> dict[str, object]:
 def summary_long(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per (cell, metric): block, parameters, metric, unit, mean, ci_low, ci_high, n,
     interval. Numeric throughout (for pandas and spreadsheets)."""
+    runs = with_derived(runs)
     keys = cell_keys(runs)
     metrics = [m for m in METRICS if m.usable(runs)]
     rows = []
@@ -206,6 +328,7 @@ def comparisons(runs: pd.DataFrame, baseline: str = "gameplan") -> pd.DataFrame:
     signed-rank p value, Holm-adjusted across the strategies of that cell and metric, n."""
     if "param.strategy" not in runs or baseline not in set(runs["param.strategy"]):
         return pd.DataFrame()
+    runs = with_derived(runs)
     keys = [k for k in cell_keys(runs) if k != "param.strategy"]
     metrics = [m for m in METRICS if m.usable(runs)]
     rows = []
