@@ -93,6 +93,11 @@ def executor(workers: int | None, scheduler: str | None = None) -> ExecutorFacto
     return local_executor(workers or os.cpu_count() or 1)
 
 
+def examples(*lines: str) -> str:
+    """A command's ``--help`` epilog: its example command lines, kept as written."""
+    return "\b\nExamples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
 set_option = click.option(
     "--set",
     "overrides",

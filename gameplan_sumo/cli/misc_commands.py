@@ -9,7 +9,7 @@ import click
 
 from ..model.errors import ScenarioError
 from ..sumo.networks import BUNDLED, build_network
-from .common import fail, main
+from .common import examples, fail, main
 
 
 @main.group()
@@ -17,7 +17,7 @@ def networks() -> None:
     """Bundled networks (plain-XML sources built with netconvert)."""
 
 
-@networks.command("list")
+@networks.command("list", epilog=examples("gameplan-sumo networks list"))
 def networks_list() -> None:
     """List the bundled networks."""
     width = max(map(len, BUNDLED))
@@ -25,7 +25,7 @@ def networks_list() -> None:
         click.echo(f"{name:<{width}}  {source.description}")
 
 
-@networks.command("build")
+@networks.command("build", epilog=examples("gameplan-sumo networks build intersection --out nets/"))
 @click.argument("name", required=False)
 @click.option(
     "--out",
@@ -61,10 +61,7 @@ def _check_port(host: str, port: int) -> None:
 
 
 @main.command(
-    epilog="""\b
-Examples:
-  gameplan-sumo serve --port 8080
-  curl http://127.0.0.1:8080/openapi.json"""
+    epilog=examples("gameplan-sumo serve --port 8080", "curl http://127.0.0.1:8080/openapi.json")
 )
 @click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind.")
 @click.option("--port", type=click.IntRange(0, 65535), default=8080, show_default=True)

@@ -22,6 +22,7 @@ from .common import (
     EXIT_INTERRUPTED,
     EXIT_RUN_FAILED,
     check_writable,
+    examples,
     fail,
     load,
     main,
@@ -56,7 +57,13 @@ SHOWN = (
 )
 
 
-@main.command()
+@main.command(
+    epilog=examples(
+        "gameplan-sumo run intersection --strategy gameplan --seed 2",
+        "gameplan-sumo run scenarios/merge.yaml --set duration_s=600 --out results/m",
+        "gameplan-sumo run my.net.xml --strategy fifo   # a network alone is a scenario",
+    )
+)
 @click.argument("scenario")
 @click.option(
     "--strategy",
@@ -195,7 +202,12 @@ def run(
     click.echo(str(out / SUMMARY))
 
 
-@main.command()
+@main.command(
+    epilog=examples(
+        "gameplan-sumo validate intersection",
+        "gameplan-sumo validate my.yaml --set demand.veh_per_hour=600",
+    )
+)
 @click.argument("scenario")
 @set_option
 @override_option
@@ -214,7 +226,12 @@ def validate(scenario: str, overrides: tuple[str, ...], allow_option_override: b
     )
 
 
-@main.command("show")
+@main.command(
+    "show",
+    epilog=examples(
+        "gameplan-sumo show intersection", "gameplan-sumo show intersection --set strategy=gameplan"
+    ),
+)
 @click.argument("scenario")
 @set_option
 def show(scenario: str, overrides: tuple[str, ...]) -> None:
@@ -222,7 +239,12 @@ def show(scenario: str, overrides: tuple[str, ...]) -> None:
     click.echo(json.dumps(load(scenario, overrides).to_dict(), indent=2))
 
 
-@main.command()
+@main.command(
+    epilog=examples(
+        "gameplan-sumo run intersection --fcd --out results/watch-me",
+        "gameplan-sumo watch results/watch-me",
+    )
+)
 @click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option("--print-only", is_flag=True, help="Print the command instead of starting it.")
 def watch(folder: Path, print_only: bool) -> None:

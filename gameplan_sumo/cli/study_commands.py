@@ -29,6 +29,7 @@ from .common import (
     EXIT_INTERRUPTED,
     EXIT_RUN_FAILED,
     check_writable,
+    examples,
     executor,
     fail,
     load,
@@ -54,7 +55,13 @@ def _interrupted(exc: SweepInterrupted, out_dir: Path) -> None:
     fail(f"{exc}; {out_dir / SWEEP_RUNS} has them, --resume runs the rest", EXIT_INTERRUPTED)
 
 
-@main.command()
+@main.command(
+    epilog=examples(
+        "gameplan-sumo compare intersection",
+        "gameplan-sumo compare intersection --strategies sumo,gameplan,fifo --seeds 10",
+        "gameplan-sumo compare scenarios/real/kuehne.yaml --signals keep,remove",
+    )
+)
 @click.argument("scenario")
 @click.option(
     "--strategies",
@@ -144,12 +151,12 @@ def compare(
 
 
 @main.command(
-    epilog="""\b
-Examples:
-  gameplan-sumo sweep scenarios/sweeps/density.yaml --dry-run
-  gameplan-sumo sweep scenarios/sweeps/density.yaml --out results/density
-  gameplan-sumo sweep scenarios/sweeps/density.yaml --out results/density --resume
-  gameplan-sumo report results/density --baseline sumo"""
+    epilog=examples(
+        "gameplan-sumo sweep scenarios/sweeps/density.yaml --dry-run",
+        "gameplan-sumo sweep scenarios/sweeps/density.yaml --out results/density",
+        "gameplan-sumo sweep scenarios/sweeps/density.yaml --out results/density --resume",
+        "gameplan-sumo report results/density --baseline sumo",
+    )
 )
 @click.argument("sweep_file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option(
@@ -248,10 +255,10 @@ def _dry_run(spec, out_dir: Path | None) -> None:
 
 
 @main.command(
-    epilog="""\b
-Examples:
-  gameplan-sumo report results/density
-  gameplan-sumo report results/density --baseline fifo"""
+    epilog=examples(
+        "gameplan-sumo report results/density",
+        "gameplan-sumo report results/density --baseline fifo",
+    )
 )
 @click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option(
@@ -278,7 +285,13 @@ def report(folder: Path, baseline: str | None) -> None:
         click.echo(str(path))
 
 
-@main.command("map")
+@main.command(
+    "map",
+    epilog=examples(
+        "gameplan-sumo map results/intersection/gameplan-seed1-ab12cd34",
+        "gameplan-sumo map RUN --metric timeLoss --against BASELINE_RUN",
+    ),
+)
 @click.argument("run_dir", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option(
     "--metric",
@@ -308,7 +321,10 @@ def map_command(run_dir: Path, metric: str, against: Path | None, out: Path | No
         fail(str(exc))
 
 
-@main.command("profile-eval")
+@main.command(
+    "profile-eval",
+    epilog=examples("gameplan-sumo profile-eval intersection merge --seeds 5"),
+)
 @click.argument("scenarios", nargs=-1, required=True)
 @click.option(
     "--out",

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..model.errors import ScenarioError
+from .suggest import did_you_mean
 
 #: The package root (``gameplan_sumo/``).
 _PACKAGE = Path(__file__).resolve().parent.parent
@@ -33,7 +34,8 @@ def resolve_scenario(scenario: str | Path, relative_to: Path | None = None) -> P
     bundled = package_data_dir("scenarios") / f"{scenario}.yaml"
     if arg.suffix not in (".yaml", ".yml") and len(arg.parts) == 1 and bundled.is_file():
         return bundled
+    hint = did_you_mean(str(scenario), bundled_scenarios()) if len(arg.parts) == 1 else ""
     raise ScenarioError(
-        f"{scenario}: no such scenario file, nor a bundled scenario "
+        f"{scenario}: no such scenario file, nor a bundled scenario{hint} "
         f"(bundled: {', '.join(bundled_scenarios())})"
     )

@@ -10,6 +10,7 @@ from ..control import available_strategies
 from ..drivers.settings import TRIGGERS
 from ..model.errors import ScenarioError
 from .schema import SCHEMA_VERSION, Scenario
+from .suggest import did_you_mean
 from .units import parse_speed
 
 #: Upper bounds that keep a typo from becoming a run that never ends.
@@ -74,7 +75,8 @@ def check_values(s: Scenario) -> None:
     need(
         s.strategy in available_strategies(),
         "strategy",
-        f"unknown strategy {s.strategy!r} (available: {', '.join(available_strategies())})",
+        f"unknown strategy {s.strategy!r}{did_you_mean(s.strategy, available_strategies())} "
+        f"(available: {', '.join(available_strategies())})",
     )
     need(bool(s.network.strip()), "network", "must name a bundled network or a .net.xml file")
     need(

@@ -22,6 +22,7 @@ from ..model.errors import ScenarioError
 from .bundled import resolve_scenario
 from .checks import check_values
 from .schema import Scenario
+from .suggest import did_you_mean
 from .sumocfg import is_sumocfg, merged, sumocfg_keys
 from .yaml_strict import StrictLoader, load_yaml, load_yaml_value, read_text_file
 
@@ -186,7 +187,8 @@ def _build(cls: type, data: Any, prefix: str) -> Any:
     if unknown:
         key = f"{prefix}{unknown[0]}"
         known = sorted(set(fields) - INTERNAL_KEYS)
-        raise ScenarioError(f"{key}: unknown key (known here: {', '.join(known)})")
+        hint = did_you_mean(unknown[0], known)
+        raise ScenarioError(f"{key}: unknown key{hint} (known here: {', '.join(known)})")
     kwargs = {}
     for name, f in fields.items():
         key = f"{prefix}{name}"

@@ -37,6 +37,7 @@ from ..model.errors import ScenarioError
 from .bundled import resolve_scenario
 from .loading import load_scenario
 from .schema import Scenario
+from .suggest import did_you_mean
 from .yaml_strict import load_yaml, read_text_file
 
 #: A run's key from its resolved scenario and block.
@@ -110,8 +111,9 @@ def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
         raise ScenarioError(f"{where}a sweep must be a mapping")
     unknown = sorted(set(raw) - SWEEP_KEYS)
     if unknown:
+        hint = did_you_mean(unknown[0], SWEEP_KEYS)
         raise ScenarioError(
-            f"{where}{unknown[0]}: unknown key (known: {', '.join(sorted(SWEEP_KEYS))})"
+            f"{where}{unknown[0]}: unknown key{hint} (known: {', '.join(sorted(SWEEP_KEYS))})"
         )
     if raw.get("schema_version") != SWEEP_SCHEMA_VERSION:
         raise ScenarioError(
@@ -128,7 +130,8 @@ def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
     for k, block in enumerate(blocks):
         unknown = sorted(set(block) - BLOCK_KEYS)
         if unknown:
-            raise ScenarioError(f"{where}blocks[{k}].{unknown[0]}: unknown key")
+            hint = did_you_mean(unknown[0], BLOCK_KEYS)
+            raise ScenarioError(f"{where}blocks[{k}].{unknown[0]}: unknown key{hint}")
         name = str(block.get("name", f"block{k}")) if raw.get("blocks") else ""
         block_base = _resolve_base(str(block["base"]), path.parent) if "base" in block else base
         block_seeds = (

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..config.bundled import package_data_dir
+from ..config.suggest import did_you_mean
 from ..model.errors import ScenarioError
 from .binaries import binary, sumo_home, sumo_version
 
@@ -200,8 +201,9 @@ def resolve_network(network: str, base_dir: str | None = None) -> Path:
     if not path.is_absolute() and base_dir and (Path(base_dir) / path).exists():
         path = Path(base_dir) / path
     if not path.exists():
+        hint = did_you_mean(network, BUNDLED) if len(path.parts) == 1 else ""
         raise ScenarioError(
-            f"network: {network!r} is neither a bundled network "
+            f"network: {network!r} is neither a bundled network{hint} "
             f"({', '.join(BUNDLED)}) nor an existing file"
         )
     if not path.is_file():
