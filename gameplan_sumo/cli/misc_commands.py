@@ -69,7 +69,7 @@ def _check_port(host: str, port: int) -> None:
     "--config",
     "config_file",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    help="YAML/JSON limits (README: Decision service).",
+    help="YAML/JSON limits (docs/guide/service.md).",
 )
 @click.option(
     "--token-file",
