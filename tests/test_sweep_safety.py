@@ -13,9 +13,10 @@ import time
 
 import pandas as pd
 import pytest
+from click.testing import CliRunner
 
+from gameplan_sumo.cli import main
 from gameplan_sumo.study.runs_table import CorruptResult, normalise, read_runs, write_runs
-from gameplan_sumo.study.sweep_guard import folder_lock
 
 from .conftest import ROOT
 
@@ -31,8 +32,20 @@ seeds: 1
 """
 
 
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+# holds a folder's sweep lock until killed
+HOLD = """
+import sys, time
+from pathlib import Path
+from gameplan_sumo.study.sweep_guard import folder_lock
+with folder_lock(Path(sys.argv[1])):
+    print("held", flush=True)
+    time.sleep(120)
+"""
+
+
 def cli(*args: object, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env = ENV
     return subprocess.run(
         [sys.executable, "-m", "gameplan_sumo.cli", *map(str, args)],
         capture_output=True,
@@ -96,15 +109,21 @@ def test_mixed_axis_sweep_writes_its_table_resumes_and_reports(tmp_path):
     table = (out / "runs.parquet").read_bytes()
     other = tmp_path / "other.yaml"
     other.write_text(MIXED.replace("name: mixed", "name: other"), encoding="utf-8")
-    for args in ((other,), (other, "--resume"), (sweep,)):
-        refused = cli("sweep", *args, "--out", out)
-        assert refused.returncode == 2, refused.stderr
-        assert str(out) in refused.stderr and "Traceback" not in refused.stderr
+    for args in ((other,), (other, "--resume"), (sweep,)):  # in-process: the same command
+        refused = CliRunner().invoke(main, ["sweep", *map(str, args), "--out", str(out)])
+        assert refused.exit_code == 2, refused.output
+        assert f"error: {out}: holds" in refused.output
     assert (out / "runs.parquet").read_bytes() == table
-    # while a sweep holds the folder, even the same sweep with --resume is refused
-    with folder_lock(out):
-        busy = cli("sweep", sweep, "--out", out, "--resume")
-    assert busy.returncode == 2 and "running in this folder" in busy.stderr
+    # while a sweep holds the folder (another process), even --resume of it is refused
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(out)], stdout=subprocess.PIPE, text=True, env=ENV
+    )
+    assert holder.stdout.readline().strip() == "held"
+    busy = CliRunner().invoke(main, ["sweep", str(sweep), "--out", str(out), "--resume"])
+    holder.kill()
+    holder.wait()
+    holder.stdout.close()
+    assert busy.exit_code == 2 and "running in this folder" in busy.output
     # a corrupt run summary is run again by --resume; a corrupt table is one line in report
     (summaries[0]).write_text("{not json", encoding="utf-8")
     fixed = cli("sweep", sweep, "--out", out, "--resume")
