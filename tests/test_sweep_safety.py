@@ -194,3 +194,38 @@ def test_dry_run_still_finds_a_bad_combination(tmp_path):
     result = cli("sweep", sweep, "--dry-run")
     assert result.returncode == 2
     assert "demand.veh_per_hour.nowhere: not an approach" in result.stderr
+
+
+def test_ctrl_c_while_checking_is_an_orderly_stop(tmp_path):
+    shares = [round(k / 100, 2) for k in range(100)]
+    rates = list(range(100, 200))
+    sweep = tmp_path / "big.yaml"
+    sweep.write_text(
+        "schema_version: 1\nname: big\nbase: intersection\n"
+        f"axes:\n  drivers.aggressive_share: {shares}\n  demand.veh_per_hour: {rates}\n"
+        "seeds: 5\n",  # 50,000 runs: checking them takes far longer than the wait below
+        encoding="utf-8",
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gameplan_sumo.cli", "sweep", sweep, "--out", tmp_path / "o"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
+    )
+    time.sleep(6)  # started, and expanding or checking the runs
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert stderr.strip().endswith("interrupted while checking the sweep; nothing was run")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_corrupt_run_summary_is_one_line_in_report(tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "summary.json").write_text('{"strategy": "sumo", ', encoding="utf-8")
+    result = CliRunner().invoke(main, ["report", str(run)])
+    assert result.exit_code == 1
+    assert result.output.startswith(f"error: {run / 'summary.json'}: not a readable summary")
+    assert result.output.count("\n") == 1
