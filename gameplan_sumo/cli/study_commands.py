@@ -22,7 +22,6 @@ from ..study.compare import (
 from ..study.network_map import draw_network_map
 from ..study.profile_eval import evaluate
 from ..study.report import write_report
-from ..study.runs_table import CorruptResult
 from ..study.sweep import SweepInterrupted, is_complete, load_checked_sweep, run_sweep
 from ..sumo.backend import SumoStartError
 from .common import (
@@ -273,6 +272,8 @@ def report(folder: Path, baseline: str | None) -> None:
     one run's folder), into FOLDER/report/."""
     if not (folder / SWEEP_RUNS).is_file() and not (folder / SUMMARY).is_file():
         fail(f"{folder}: neither a sweep (runs.parquet) nor a finished run (summary.json)")
+    from ..study.runs_table import CorruptResult
+
     try:
         written = write_report(folder, baseline=baseline)
     except CorruptResult as exc:
