@@ -95,9 +95,7 @@ def _same(shown: str, default: str) -> bool:
 def test_the_guide_lists_every_key_of_the_schema():
     text = (ROOT / "docs" / "guide" / "scenarios.md").read_text(encoding="utf-8")
     table = text.split("<!-- keys:start -->\n", 1)[1].split("<!-- keys:end -->", 1)[0]
-    assert table == key_table_markdown(), (
-        "regenerate: python -c 'from gameplan_sumo.config.keys_doc import key_table_markdown; print(key_table_markdown())'"
-    )
+    assert table == key_table_markdown(), "out of date: python tools/keys_table.py rewrites it"
     assert "`demand.mode`" in table and "`routes`" in table
 
 
