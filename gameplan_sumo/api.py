@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -302,16 +303,24 @@ def _refuse_in_worker() -> None:
 
 
 def _pool(workers: int | None) -> ExecutorFactory:
-    """A process pool factory whose first pool is known to start its workers (RuntimeError
-    telling the user to add the ``__main__`` guard otherwise)."""
+    """A process pool factory whose first pool (made only when a run is left to do) is
+    known to start its workers: RuntimeError telling the user to add the ``__main__``
+    guard otherwise."""
     from concurrent.futures.process import BrokenProcessPool
 
     factory = local_executor(workers or os.cpu_count() or 1)
-    first = factory()
-    try:
-        first.submit(os.getpid).result(timeout=300)
-    except BrokenProcessPool:
-        first.shutdown(wait=False, cancel_futures=True)
-        raise RuntimeError(GUARD_MESSAGE) from None
-    ready = [first]
-    return lambda: ready.pop() if ready else factory()
+    made: list[bool] = []
+
+    def make() -> Executor:
+        executor = factory()
+        if made:
+            return executor
+        made.append(True)
+        try:
+            executor.submit(os.getpid).result(timeout=300)
+        except BrokenProcessPool:
+            executor.shutdown(wait=False, cancel_futures=True)
+            raise RuntimeError(GUARD_MESSAGE) from None
+        return executor
+
+    return make
