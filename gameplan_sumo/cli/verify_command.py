@@ -9,10 +9,10 @@ from pathlib import Path
 import click
 
 from ..model.errors import ScenarioError
-from .common import EXIT_RUN_FAILED, fail, main
+from .common import EXIT_RUN_FAILED, examples, fail, main
 
 
-@main.command()
+@main.command(epilog=examples("gameplan-sumo verify docs/results/sensitivity --sample 5"))
 @click.argument("study", type=click.Path(path_type=Path))
 @click.option(
     "--sample",

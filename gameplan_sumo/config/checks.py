@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import re
+
 from ..behavior import INDICATORS, available_profiles
 from ..behavior.bids import BID_MEMORY_MODES
 from ..control import available_strategies
 from ..drivers.settings import TRIGGERS, check_driver_settings
 from ..model.errors import ScenarioError
 from .schema import SCHEMA_VERSION, Scenario
+from .suggest import did_you_mean
 from .units import parse_speed
 
 #: Upper bounds that keep a typo from becoming a run that never ends.
@@ -15,6 +18,45 @@ MAX_SEED = 2**31 - 1
 MAX_DURATION_S = 7 * 86400.0
 MAX_VEH_PER_HOUR = 20000.0
 MAX_EPISODE_VEHICLES = 1000
+#: Vehicles one run may plan (expected count; every planned vehicle is held in memory with
+#: its driver from the start): 50,000 is about 14 h at 1,000 veh/h on each of 4 approaches.
+#: ``validate`` of a run at this bound takes seconds and a few hundred MB.
+MAX_PLANNED_VEHICLES = 50_000
+
+
+#: A scenario's name names its result folders (``results/<name>/...``).
+MAX_NAME_LENGTH = 100
+_UNSAFE_IN_NAME = re.compile(r"[/\\:*?\"<>|\x00-\x1f\x7f]")
+
+
+def check_name(name: str) -> None:
+    """ScenarioError unless ``name`` is one safe folder name: no path separator or other
+    character a file system refuses, not ``.``/``..`` or hidden, at most MAX_NAME_LENGTH."""
+    why = ""
+    if not name.strip():
+        why = "is empty"
+    elif _UNSAFE_IN_NAME.search(name):
+        bad = _UNSAFE_IN_NAME.search(name).group()  # type: ignore[union-attr]
+        why = f"contains {bad!r} (a path or a character file systems refuse)"
+    elif name.startswith(".") or name != name.strip():
+        why = "starts with a dot or has spaces at its ends"
+    elif len(name) > MAX_NAME_LENGTH:
+        why = f"is {len(name)} characters long (at most {MAX_NAME_LENGTH})"
+    if why:
+        raise ScenarioError(
+            f"name: {name[:60]!r}{'...' if len(name) > 60 else ''} {why}; the name is one "
+            "folder under results/ (letters, digits, - _ . and spaces)"
+        )
+
+
+def check_planned_vehicles(expected: float, key: str, how: str) -> None:
+    """ScenarioError naming ``key`` when a run would plan more than MAX_PLANNED_VEHICLES."""
+    if expected > MAX_PLANNED_VEHICLES:
+        raise ScenarioError(
+            f"{key}: {how} plans about {expected:,.0f} vehicles in one run; at most "
+            f"{MAX_PLANNED_VEHICLES:,} (lower the demand or duration_s, or split the period "
+            "into several runs)"
+        )
 
 
 def check_values(s: Scenario) -> None:
@@ -24,6 +66,7 @@ def check_values(s: Scenario) -> None:
         if not ok:
             raise ScenarioError(f"{key}: {msg}")
 
+    check_name(s.name)
     need(
         s.schema_version == SCHEMA_VERSION,
         "schema_version",
@@ -32,7 +75,8 @@ def check_values(s: Scenario) -> None:
     need(
         s.strategy in available_strategies(),
         "strategy",
-        f"unknown strategy {s.strategy!r} (available: {', '.join(available_strategies())})",
+        f"unknown strategy {s.strategy!r}{did_you_mean(s.strategy, available_strategies())} "
+        f"(available: {', '.join(available_strategies())})",
     )
     need(bool(s.network.strip()), "network", "must name a bundled network or a .net.xml file")
     need(
@@ -73,6 +117,12 @@ def check_values(s: Scenario) -> None:
         f"episodes must fit in a week ({MAX_DURATION_S:g} s)",
     )
     need(d.episode_interval_s > 0, "demand.episode_interval_s", "must be > 0")
+    if d.mode == "episode":
+        check_planned_vehicles(
+            d.episode_count * d.episode_vehicles,
+            "demand.episode_count",
+            f"{d.episode_count} episodes of {d.episode_vehicles} vehicles",
+        )
     need(d.episode_jitter_s >= 0, "demand.episode_jitter_s", "must be >= 0")
     share = s.drivers.aggressive_share
     need(0.0 <= share <= 1.0, "drivers.aggressive_share", f"must be in [0, 1], got {share}")

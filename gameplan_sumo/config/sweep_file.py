@@ -26,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +37,7 @@ from ..model.errors import ScenarioError
 from .bundled import resolve_scenario
 from .loading import load_scenario
 from .schema import Scenario
+from .suggest import did_you_mean
 from .yaml_strict import load_yaml, read_text_file
 
 #: A run's key from its resolved scenario and block.
@@ -58,7 +60,26 @@ class RunSpec:
     block: str = ""
 
     def overrides(self) -> list[str]:
-        return [f"{k}={json.dumps(v)}" for k, v in self.params.items()] + [f"seed={self.seed}"]
+        return [f"{k}={yaml_text(v)}" for k, v in self.params.items()] + [f"seed={self.seed}"]
+
+
+def yaml_text(value: Any) -> str:
+    """A value as YAML text that reads back as the same value (JSON, but ``.inf``/``.nan``
+    for the floats JSON spells ``Infinity``/``NaN``, which YAML reads as strings)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return ".nan" if math.isnan(value) else (".inf" if value > 0 else "-.inf")
+    if isinstance(value, dict):
+        return (
+            "{" + ", ".join(f"{json.dumps(str(k))}: {yaml_text(v)}" for k, v in value.items()) + "}"
+        )
+    if isinstance(value, list):
+        return "[" + ", ".join(yaml_text(v) for v in value) + "]"
+    return json.dumps(value, default=str)
+
+
+def shown(value: Any) -> str:
+    """A value as a message shows it: YAML's spelling (``.inf``, ``50km/h``, ``{N2C: 100}``)."""
+    return value if isinstance(value, str) else yaml_text(value).replace('"', "")
 
 
 @dataclass(frozen=True)
@@ -90,8 +111,9 @@ def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
         raise ScenarioError(f"{where}a sweep must be a mapping")
     unknown = sorted(set(raw) - SWEEP_KEYS)
     if unknown:
+        hint = did_you_mean(unknown[0], SWEEP_KEYS)
         raise ScenarioError(
-            f"{where}{unknown[0]}: unknown key (known: {', '.join(sorted(SWEEP_KEYS))})"
+            f"{where}{unknown[0]}: unknown key{hint} (known: {', '.join(sorted(SWEEP_KEYS))})"
         )
     if raw.get("schema_version") != SWEEP_SCHEMA_VERSION:
         raise ScenarioError(
@@ -108,7 +130,8 @@ def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
     for k, block in enumerate(blocks):
         unknown = sorted(set(block) - BLOCK_KEYS)
         if unknown:
-            raise ScenarioError(f"{where}blocks[{k}].{unknown[0]}: unknown key")
+            hint = did_you_mean(unknown[0], BLOCK_KEYS)
+            raise ScenarioError(f"{where}blocks[{k}].{unknown[0]}: unknown key{hint}")
         name = str(block.get("name", f"block{k}")) if raw.get("blocks") else ""
         block_base = _resolve_base(str(block["base"]), path.parent) if "base" in block else base
         block_seeds = (
@@ -132,7 +155,7 @@ def load_sweep(path: str | Path, key_of: KeyFunction = run_key) -> Sweep:
             params = {**merged["set"], **combo}
             for seed in block_seeds:
                 spec = RunSpec("", block_base, params, seed, name)
-                label = f"run {name + ': ' if name else ''}{_describe(combo)} seed {seed}"
+                label = f"run {name + ': ' if name else ''}{describe(combo)} seed {seed}"
                 try:
                     scenario = load_scenario(block_base, spec.overrides())
                 except ScenarioError as exc:
@@ -193,8 +216,9 @@ def _grid(spec: dict[str, Any], where: str) -> list[dict[str, Any]]:
     ]
 
 
-def _describe(combo: dict[str, Any]) -> str:
-    return ", ".join(f"{k}={v}" for k, v in combo.items()) or "(base)"
+def describe(combo: dict[str, Any]) -> str:
+    """``key=value, ...`` of a run's parameters (values as YAML spells them)."""
+    return ", ".join(f"{k}={shown(v)}" for k, v in combo.items()) or "(base)"
 
 
 def _list(section: dict, key: str, where: str) -> list:

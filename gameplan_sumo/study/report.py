@@ -3,29 +3,34 @@
 ``gameplan-sumo report DIR`` reads ``DIR/runs.parquet`` and writes into ``DIR/report/``:
 
 - ``summary.csv``: one row per cell (block and parameters) and metric, numeric ``mean``,
-  ``ci_low``, ``ci_high``, ``n`` and the interval used; ``summary.md``: the same, one row per
-  cell, with a caption;
-- ``comparisons.csv|md``: every strategy against ``gameplan`` on common seeds (mean
-  difference, Wilcoxon signed-rank p value, Holm-adjusted p value, n);
+  ``ci_low``, ``ci_high``, ``n`` and the interval used (the wide table); ``summary.md``:
+  one narrow table per metric family (one row per cell), each with a caption;
+- ``comparisons.csv|md``: every strategy against the baseline (``--baseline``; default
+  ``sumo``, the do-nothing case, when the sweep has it) on common seeds (mean difference,
+  Wilcoxon signed-rank p value, Holm-adjusted p value, n);
 - ``auctions_table.md``: the paper's ``comp_auctions`` shape: strategies x (block: value), the
   share of episodes with a collision [%] (per 1000 vehicles for flow runs);
 - ``accuracy_table.md``: the paper's ``accuracy`` shape: strategies x vehicles per episode,
   collision / deadlock / success rates [%];
-- ``collisions_vs_aggressive_share.png`` and ``time_loss_vs_density.png`` where the sweep
-  varies those parameters.
+- ``collisions_vs_aggressive_share.png|svg`` and ``time_loss_vs_density.png|svg`` where the
+  sweep varies those parameters (PNG at 200 dpi; the caption, with every fixed parameter,
+  under the plot).
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from ..model.errors import ScenarioError
 from ..run.files import SUMMARY, SWEEP_RUNS, write_atomic, write_text
+from .figures import save_figure
+from .runs_table import VALUE_PREFIX, read_runs, read_summary
 from .tables import (
+    FAMILIES,
     INTERVALS,
     METRIC_BY_KEY,
     METRICS,
@@ -36,6 +41,7 @@ from .tables import (
     constant_params,
     summary_long,
     thin_cells,
+    with_derived,
 )
 
 
@@ -51,13 +57,15 @@ def load_runs(out_dir: Path) -> pd.DataFrame:
     """The finished runs of a sweep folder, or the one run of a run folder (summary.json)."""
     if not (out_dir / SWEEP_RUNS).is_file() and (out_dir / SUMMARY).is_file():
         return one_run_table(out_dir)
-    runs = pd.read_parquet(out_dir / SWEEP_RUNS)
+    runs = read_runs(out_dir / SWEEP_RUNS)
+    if "status" not in runs:  # interrupted before any run finished
+        return runs.assign(status=[]).iloc[:0]
     return runs[runs["status"] == "done"].copy()
 
 
 def one_run_table(run_dir: Path) -> pd.DataFrame:
     """A run folder as a one-row runs table (its strategy as the only parameter)."""
-    summary = json.loads((run_dir / SUMMARY).read_text(encoding="utf-8"))
+    summary = read_summary(run_dir / SUMMARY)
     flat = {k: v for k, v in summary.items() if not isinstance(v, (dict, list))}
     row = {"key": run_dir.name, "block": "", "status": "done", "param.strategy": flat["strategy"]}
     return pd.DataFrame([{**row, **flat}])
@@ -89,25 +97,51 @@ def _method(m: Metric) -> str:
 
 
 def summary_markdown(runs: pd.DataFrame, long: pd.DataFrame) -> str:
-    """One row per cell, one column per metric (mean [low, high]); constant parameters above."""
-    keys = [k for k in cell_keys(runs) if k not in {f"param.{c}" for c in constant_params(runs)}]
-    metrics = [m for m in METRICS if m.key in set(long["metric"])]
-    rows = []
-    for cell, g in long.groupby(cell_keys(runs), dropna=False, sort=False):
-        values = dict(
-            zip(cell_keys(runs), cell if isinstance(cell, tuple) else (cell,), strict=True)
-        )
-        row = {k.removeprefix("param."): _fmt(values[k]) for k in keys}
-        row["seeds"] = str(int(g["n"].max()))
-        for m in metrics:
-            hit = g[g["metric"] == m.key]
-            if len(hit):
-                r = hit.iloc[0]
-                row[f"{m.label} [{m.unit}]"] = _cell(r["mean"], r["ci_low"], r["ci_high"])
-        rows.append(row)
-    table = pd.DataFrame(rows).replace({np.nan: ""})
-    n = f"{long['n'].min()}-{long['n'].max()} seeds per cell" if len(long) else "0"
-    return _markdown(table, _caption(metrics, n), constant_params(runs))
+    """One narrow table per metric family (safety, deadlocks, traffic, drivers and
+    auctions): one row per cell, one column per metric (mean [low, high]), each with its
+    caption; the parameters fixed in every run above them. summary.csv has every figure."""
+    constants = constant_params(runs)
+    keys = [k for k in cell_keys(runs) if k not in {f"param.{c}" for c in constants}]
+    if "block" in runs and not runs["block"].astype(str).str.len().any():
+        keys.remove("block")  # a sweep without blocks
+    present = set(long["metric"])
+    sections = []
+    for family in FAMILIES:
+        metrics = [m for m in METRICS if m.family == family and m.key in present]
+        if not metrics:
+            continue
+        rows = []
+        for cell, g in long.groupby(cell_keys(runs), dropna=False, sort=False):
+            values = dict(
+                zip(cell_keys(runs), cell if isinstance(cell, tuple) else (cell,), strict=True)
+            )
+            row = {k.removeprefix("param."): _fmt(values[k]) for k in keys}
+            row["seeds"] = str(int(g["n"].max()))
+            for m in metrics:
+                hit = g[g["metric"] == m.key]
+                if len(hit):
+                    r = hit.iloc[0]
+                    row[f"{m.label} [{m.unit}]"] = _cell(r["mean"], r["ci_low"], r["ci_high"])
+            rows.append(row)
+        table = pd.DataFrame(rows).replace({np.nan: ""})
+        sub = long[long["metric"].isin([m.key for m in metrics])]
+        n = f"{sub['n'].min()}-{sub['n'].max()} seeds per cell" if len(sub) else "0"
+        sections.append(f"## {family.capitalize()}\n\n" + _markdown(table, _caption(metrics, n)))
+    head = _markdown(pd.DataFrame(), "", constants).strip()
+    return (head + "\n\n" if head else "") + "\n".join(sections)
+
+
+def fixed_text(runs: pd.DataFrame, code: bool = False) -> str:
+    """Every parameter held fixed across the runs (the sweep's ``set`` and one-valued
+    axes, compare's ``--set``), for captions: ``scenario merge, signals=remove``
+    (``code``: each in backticks, for Markdown)."""
+    q = "`" if code else ""
+    fixed = {k: v for k, v in constant_params(runs).items() if k != "strategy"}
+    scenario = runs["scenario"].iloc[0] if "scenario" in runs and len(runs) else ""
+    shown = ([f"scenario {q}{scenario}{q}"] if scenario else []) + [
+        f"{q}{k}={_fmt(v)}{q}" for k, v in fixed.items()
+    ]
+    return ", ".join(shown) or "nothing beyond the base scenario"
 
 
 def _cell(mean: float, low: float, high: float, digits: int = 2) -> str:
@@ -164,15 +198,22 @@ AXIS_LABELS = {
 }
 
 
-def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
+def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> list[Path]:
+    runs = with_derived(runs)
+    fixed = fixed_text(runs)
     if x not in runs or metric.key not in runs:
-        return False
+        return []
+    twin = VALUE_PREFIX + x.removeprefix("param.")
+    if twin in runs:  # an axis of mixed forms: its numbers (SI units) where it has one
+        runs = runs[runs[twin].notna()].assign(**{x: runs[twin]})
+    elif not pd.api.types.is_numeric_dtype(runs[x]):
+        return []
     # only the blocks that sweep x: elsewhere x is held fixed while other things vary
     runs = pd.concat(
         [b for _, b in runs.groupby("block", sort=False) if x in _varying(b)] or [runs[:0]]
     )
     if runs[x].nunique() < 2:
-        return False
+        return []
     import matplotlib
 
     matplotlib.use("Agg")
@@ -182,11 +223,13 @@ def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
     strategies = list(dict.fromkeys(runs["param.strategy"]))
     xs_all = np.sort(runs[x].astype(float).unique())
     step = float(np.min(np.diff(xs_all))) if len(xs_all) > 1 else 1.0
+    methods: set[str] = set()
     for k, strategy in enumerate(strategies):
         g = runs[runs["param.strategy"] == strategy]
         xs, ms, lo, hi = [], [], [], []
         for value, gv in g.groupby(x, sort=True):
             e = metric.estimate(gv)
+            methods.add(INTERVALS[e.method])
             xs.append(float(value) + (k - (len(strategies) - 1) / 2) * 0.06 * step)
             ms.append(e.mean)
             lo.append(0.0 if np.isnan(e.ci_low) else e.mean - e.ci_low)
@@ -194,21 +237,39 @@ def _plot(runs: pd.DataFrame, x: str, metric: Metric, path: Path) -> bool:
         ax.errorbar(xs, ms, yerr=[lo, hi], marker="o", capsize=3, label=str(strategy))
     ax.set_xlabel(AXIS_LABELS.get(x, x.removeprefix("param.")))
     ax.set_ylabel(f"{metric.label} [{metric.unit}]")
-    ax.set_title(
-        f"error bars: {INTERVALS[_method(metric)]}; series offset sideways to stay apart",
-        fontsize=8,
-    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    caption = (
+        f"{metric.label} [{metric.unit}] against "
+        f"{AXIS_LABELS.get(x, x.removeprefix('param.'))}, one series per strategy (offset "
+        f"sideways to stay apart). Error bars: {'; '.join(sorted(methods))}; "
+        f"{int(runs['seed'].nunique())} seeds per point. Fixed: {fixed}."
+    )
+    written = save_figure(fig, path, caption)
     plt.close(fig)
-    return True
+    return written
 
 
-def write_report(out_dir: Path) -> Report:
-    """Write every table and plot the sweep supports; returns the files and warnings."""
+def default_baseline(runs: pd.DataFrame) -> str | None:
+    """The strategy others are compared against: ``sumo`` (SUMO's own rules, the do-nothing
+    case) when the runs have it, else the first strategy."""
+    if "param.strategy" not in runs or runs.empty:
+        return None
+    strategies = list(dict.fromkeys(runs["param.strategy"].astype(str)))
+    return "sumo" if "sumo" in strategies else strategies[0]
+
+
+def write_report(out_dir: Path, baseline: str | None = None) -> Report:
+    """Write every table and plot the sweep supports; returns the files and warnings.
+    ``baseline``: the strategy every other is compared against [``default_baseline``]."""
     runs = load_runs(out_dir)
+    strategies = set(runs["param.strategy"].astype(str)) if "param.strategy" in runs else set()
+    if baseline is not None and baseline not in strategies:
+        raise ScenarioError(
+            f"--baseline: {baseline!r} is not a strategy of these runs "
+            f"({', '.join(sorted(strategies)) or 'none'})"
+        )
+    baseline = baseline or default_baseline(runs)
     folder = out_dir / "report"
     folder.mkdir(parents=True, exist_ok=True)
     report = Report()
@@ -225,13 +286,13 @@ def write_report(out_dir: Path) -> Report:
             write_atomic(folder / "summary.csv", lambda p: long.to_csv(p, index=False))
         )
         report.files.append(write_text(folder / "summary.md", summary_markdown(runs, long)))
-    comp = comparisons(runs)
+    comp = comparisons(runs, baseline) if baseline else pd.DataFrame()
     if not comp.empty:
         report.files.append(
             write_atomic(folder / "comparisons.csv", lambda p: comp.to_csv(p, index=False))
         )
         caption = (
-            "Each strategy minus gameplan on the same seeds (same demand and drivers): mean "
+            f"Each strategy minus {baseline} on the same seeds (same demand and drivers): mean "
             "difference, Wilcoxon signed-rank p value, Holm-adjusted across the strategies of a "
             "cell and metric; n = common seeds."
         )
@@ -248,8 +309,7 @@ def write_report(out_dir: Path) -> Report:
         ("param.demand.veh_per_hour", METRIC_BY_KEY["mean_time_loss_s"], "time_loss_vs_density"),
     )
     for x, metric, name in plots:
-        if _plot(runs, x, metric, folder / f"{name}.png"):
-            report.files.append(folder / f"{name}.png")
+        report.files += _plot(runs, x, metric, folder / f"{name}.png")
     return report
 
 
@@ -261,7 +321,8 @@ def _markdown(table: pd.DataFrame, caption: str = "", constants: dict | None = N
             "",
         ]
     cols = [str(c).removeprefix("param.") for c in table.columns]
-    lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    if cols:
+        lines += ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, row in table.iterrows():
         lines.append("| " + " | ".join(_show(v) for v in row) + " |")
     if caption:
