@@ -46,6 +46,9 @@ COMPARE_METRICS = (
     "arrived_share",
     "vehicles_arrived",
     "served_veh_h",
+    "mean_stops",
+    "mean_fuel_g",
+    "mean_co2_g",
     "defections",
     "time_welfare",
 )

@@ -73,15 +73,16 @@ class Metric:
         return all(c is None or c in runs for c in needed) and runs[self.key].notna().any()
 
 
-SAFETY, DEADLOCKS, DELAY, ARRIVALS, BEHAVIOUR = (
+SAFETY, DEADLOCKS, DELAY, ARRIVALS, BEHAVIOUR, ENERGY = (
     "safety",
     "deadlocks",
     "delay",
     "arrivals and throughput",
     "drivers and auctions",
+    "stops, fuel and emissions",
 )
 #: The families in the order a report shows them (one narrow table each).
-FAMILIES = (SAFETY, DEADLOCKS, DELAY, ARRIVALS, BEHAVIOUR)
+FAMILIES = (SAFETY, DEADLOCKS, DELAY, ARRIVALS, ENERGY, BEHAVIOUR)
 NON_NEGATIVE = (0.0, math.inf)
 SHARE = (0.0, 1.0)
 
@@ -214,6 +215,12 @@ METRICS: tuple[Metric, ...] = (
         family=DELAY,
     ),
     Metric("p95_time_loss_s", "p95 time loss", "s", "mean", bounds=NON_NEGATIVE, family=DELAY),
+    Metric("mean_stops", "stops", "per finished trip", "mean", bounds=NON_NEGATIVE, family=ENERGY),
+    Metric(
+        "mean_fuel_g", "fuel per finished trip", "g", "mean", bounds=NON_NEGATIVE, family=ENERGY
+    ),
+    Metric("mean_co2_g", "CO2", "g per finished trip", "mean", bounds=NON_NEGATIVE, family=ENERGY),
+    Metric("mean_nox_g", "NOx", "g per finished trip", "mean", bounds=NON_NEGATIVE, family=ENERGY),
     Metric(
         "arrived_share",
         "vehicles arrived",
