@@ -217,7 +217,7 @@ METRICS: tuple[Metric, ...] = (
     Metric("p95_time_loss_s", "p95 time loss", "s", "mean", bounds=NON_NEGATIVE, family=DELAY),
     Metric("mean_stops", "stops", "per finished trip", "mean", bounds=NON_NEGATIVE, family=ENERGY),
     Metric(
-        "mean_fuel_g", "fuel per finished trip", "g", "mean", bounds=NON_NEGATIVE, family=ENERGY
+        "mean_fuel_g", "fuel", "g per finished trip", "mean", bounds=NON_NEGATIVE, family=ENERGY
     ),
     Metric("mean_co2_g", "CO2", "g per finished trip", "mean", bounds=NON_NEGATIVE, family=ENERGY),
     Metric("mean_nox_g", "NOx", "g per finished trip", "mean", bounds=NON_NEGATIVE, family=ENERGY),
