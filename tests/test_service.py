@@ -1,5 +1,8 @@
 """The decision service against a real server process on 127.0.0.1: the API round trip,
-repeated and out-of-order observations, expiry, defections, auth and the bind rule."""
+repeated and out-of-order observations, expiry, defections, auth and the bind rule.
+
+``fresh`` creates an area anew (deleting the module's earlier one) and keeps its key in
+``KEYS``; ``send`` sends it as ``X-Area-Key`` for the area a body or path names."""
 
 from __future__ import annotations
 
@@ -28,6 +31,10 @@ CROSSING = {
 SPEEDS = {"N2X_0": 13.9, "W2X_0": 13.9}
 
 
+#: area id -> its key, for the areas these tests created (one server per test module).
+KEYS: dict[str, str] = {}
+
+
 def registration(area="x", junction=CROSSING, **extra):
     return {
         "area": area,
@@ -51,22 +58,46 @@ def vehicle(vid, lane, pos, speed=8.0, nxt=None):
     }
 
 
-def send(url, method, path, body=None, raw=None, token=None):
-    """(status, JSON answer); ``raw`` bytes are sent as they are."""
+def call(url, method, path, body=None, raw=None, token=None, key=None):
+    """(status, JSON answer or text, headers); ``raw`` bytes are sent as they are."""
     parts = urlsplit(url)
     conn = http.client.HTTPConnection(parts.hostname, parts.port, timeout=10)
     headers = {"Content-Type": "application/json"}
     if token:
         headers["Authorization"] = f"Bearer {token}"
+    if key:
+        headers["X-Area-Key"] = key
     data = raw if raw is not None else (json.dumps(body).encode() if body is not None else None)
     conn.request(method, path, body=data, headers=headers)
     response = conn.getresponse()
     text = response.read()
+    got = {k.lower(): v for k, v in response.getheaders()}
     conn.close()
     try:
-        return response.status, json.loads(text)
+        return response.status, json.loads(text), got
     except ValueError:
-        return response.status, text.decode()
+        return response.status, text.decode(), got
+
+
+def send(url, method, path, body=None, raw=None, token=None, key=None):
+    """(status, JSON answer); the key of the area named by the body or path, if known."""
+    if key is None:
+        area = body.get("area") if isinstance(body, dict) else None
+        if area is None and path.startswith("/v1/areas/"):
+            area = path.split("/")[3]
+        key = KEYS.get(area)
+    return call(url, method, path, body, raw, token, key)[:2]
+
+
+def fresh(url, area="x", **extra):
+    """Create ``area`` anew (deleting this module's earlier one); the creation's answer."""
+    if area in KEYS:
+        send(url, "DELETE", f"/v1/areas/{area}")
+        del KEYS[area]
+    status, answer = send(url, "POST", "/v1/areas", registration(area=area, **extra))
+    assert status == 201, answer
+    KEYS[area] = answer["key"]
+    return answer
 
 
 @pytest.fixture(scope="module")
@@ -87,8 +118,8 @@ def observe(url, t, vehicles, area="x", **extra):
 
 
 def test_round_trip_holds_orders_and_releases(url):
-    status, reg = send(url, "POST", "/v1/junctions", registration(replace=True))
-    assert status == 201 and reg["junctions"] == ["X"] and reg["incoming_lanes"] == 2
+    reg = fresh(url)
+    assert reg["junctions"] == ["X"] and reg["incoming_lanes"] == 2
     status, answer = observe(url, 0.0, [vehicle("a", "N2X_0", 70.0), vehicle("b", "W2X_0", 60.0)])
     assert status == 200 and answer["status"] == "applied"
     kinds = [(c["kind"], c["vehicle"]) for c in answer["commands"]]
@@ -115,18 +146,18 @@ def test_round_trip_holds_orders_and_releases(url):
 
 
 def test_repeated_batch_gets_the_same_answer_and_a_changed_one_is_refused(url):
-    send(url, "POST", "/v1/junctions", registration(replace=True))
+    fresh(url)
     batch = [vehicle("a", "N2X_0", 70.0), vehicle("b", "W2X_0", 60.0)]
     _, first = observe(url, 1.0, batch)
     status, again = observe(url, 1.0, batch)
     assert status == 200 and again["status"] == "repeated"
     assert {**again, "status": "applied"} == first
     status, error = observe(url, 1.0, batch[:1])
-    assert status == 409 and error["field"] == "time_s"
+    assert (status, error["code"], error["field"]) == (409, "time-order", "time_s")
 
 
 def test_silent_vehicles_expire_and_complete_batches_replace(url):
-    send(url, "POST", "/v1/junctions", registration(replace=True))
+    fresh(url)
     observe(url, 0.0, [vehicle("a", "N2X_0", 10.0), vehicle("b", "W2X_0", 10.0)])
     _, answer = observe(url, 0.5, [vehicle("a", "N2X_0", 14.0)])
     assert answer["tracked_vehicles"] == 2 and answer["expired"] == []
@@ -139,7 +170,7 @@ def test_silent_vehicles_expire_and_complete_batches_replace(url):
 
 
 def test_defection_unblocks_the_order_and_is_logged(url):
-    send(url, "POST", "/v1/junctions", registration(replace=True))
+    fresh(url)
     _, answer = observe(url, 0.0, [vehicle("a", "N2X_0", 70.0), vehicle("b", "W2X_0", 60.0)])
     (waiting,) = answer["junctions"]["X"]["turn_order"]
     report = {"area": "x", "junction": "X", "vehicle": waiting, "link": 1, "time_s": 0.0}
@@ -149,9 +180,9 @@ def test_defection_unblocks_the_order_and_is_logged(url):
 
 
 def test_profile_of_a_vehicle_under_gameplan(url):
-    send(url, "POST", "/v1/junctions", registration(replace=True, strategy="gameplan"))
-    for k in range(4):
-        observe(url, 0.5 * k, [vehicle("a", "N2X_0", 10.0 + 4 * k), vehicle("b", "W2X_0", 5.0)])
+    fresh(url, strategy="gameplan")
+    for k in range(4):  # "a" enters the control zone (50 m) at the last step: scored then
+        observe(url, 0.5 * k, [vehicle("a", "N2X_0", 38.0 + 4 * k), vehicle("b", "W2X_0", 5.0)])
     status, state = send(url, "GET", "/v1/junctions/X?vehicle=a")
     assert status == 200 and state["profile"]["vehicle"] == "a"
     assert state["profile"]["observed_s"] == pytest.approx(2.0)
@@ -160,26 +191,29 @@ def test_profile_of_a_vehicle_under_gameplan(url):
 
 
 def test_areas_can_be_dropped_and_junction_ids_are_unique(url):
-    send(url, "POST", "/v1/junctions", registration(replace=True))
-    status, error = send(url, "POST", "/v1/junctions", registration(area="other"))
-    assert status == 409 and error["field"] == "junctions.0"
+    fresh(url)
+    status, error = send(url, "POST", "/v1/areas", registration(area="other"))
+    assert (status, error["code"], error["field"]) == (409, "junction-taken", "junctions.0")
     status, _ = send(url, "DELETE", "/v1/areas/x")
     assert status == 200
+    del KEYS["x"]
     status, error = send(url, "GET", "/v1/junctions/X")
     assert status == 404 and error["field"] == "junction_id"
-    status, _ = send(url, "POST", "/v1/junctions", registration(area="other"))
-    assert status == 201
+    fresh(url, area="other")
     send(url, "DELETE", "/v1/areas/other")
+    del KEYS["other"]
 
 
 def test_token_is_required_when_configured(tmp_path):
     token = "s3cret-token-0123456789"
     (tmp_path / "token").write_text(token + "\n")
+    (tmp_path / "token").chmod(0o600)
     with service_process("--token-file", str(tmp_path / "token")) as u:
-        status, error = send(u, "POST", "/v1/junctions", registration())
+        status, error, headers = call(u, "POST", "/v1/areas", registration())
         assert status == 401 and error["field"] == "authorization"
+        assert headers["www-authenticate"].startswith("Bearer")
         assert send(u, "GET", "/healthz")[0] == 200
-        assert send(u, "POST", "/v1/junctions", registration(), token=token)[0] == 201
+        assert send(u, "POST", "/v1/areas", registration(), token=token)[0] == 201
         assert send(u, "GET", "/metrics", token="wrong" * 4)[0] == 401
 
 

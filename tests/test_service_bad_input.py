@@ -8,9 +8,10 @@ import json
 
 import pytest
 
+from gameplan_sumo.service.errors import CODES
 from gameplan_sumo.service.process import service_process
 
-from .test_service import CROSSING, registration, send, vehicle
+from .test_service import CROSSING, KEYS, call, fresh, registration, send, vehicle
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +24,7 @@ def url(tmp_path_factory):
         f"net_dirs: [{folder / 'nets'}]\n"
     )
     with service_process("--config", str(config)) as u:
-        assert send(u, "POST", "/v1/junctions", registration())[0] == 201
+        fresh(u)
         ok = {"area": "x", "time_s": 10.0, "vehicles": [vehicle("a", "N2X_0", 70.0)]}
         assert send(u, "POST", "/v1/observations", ok)[0] == 200
         yield u
@@ -162,9 +163,10 @@ def test_bad_observation_is_refused_without_state_change(url, case):
     body, status, field = OBSERVATIONS[case]
     before = state(url)
     raw = body if isinstance(body, bytes) else json.dumps(body).encode()
-    got, answer = send(url, "POST", "/v1/observations", raw=raw)
+    got, answer, headers = call(url, "POST", "/v1/observations", raw=raw, key=KEYS["x"])
     assert (got, answer["field"]) == (status, field), answer
-    assert field in answer["error"]
+    assert field in answer["detail"] and answer["code"] in CODES and answer["status"] == got
+    assert headers["content-type"] == "application/problem+json"
     assert state(url) == before
 
 
@@ -172,7 +174,7 @@ def test_bad_observation_is_refused_without_state_change(url, case):
 def test_bad_registration_is_refused_without_state_change(url, case):
     body, status, field = REGISTRATIONS[case]
     before = state(url)
-    got, answer = send(url, "POST", "/v1/junctions", body)
+    got, answer = send(url, "POST", "/v1/areas", body)
     assert (got, answer["field"]) == (status, field), answer
     assert state(url) == before
 
@@ -198,11 +200,11 @@ def test_registration_from_a_net_file(url, tmp_path_factory):
     nets = next(p for p in tmp_path_factory.getbasetemp().glob("svc-bad*/nets"))
     net = build_network("intersection", nets)
     status, answer = send(
-        url, "POST", "/v1/junctions", {"area": "net", "net_file": str(net), "junction_ids": ["Z"]}
+        url, "POST", "/v1/areas", {"area": "net", "net_file": str(net), "junction_ids": ["Z"]}
     )
-    assert status == 422 and answer["field"] == "net_file" and "'Z'" in answer["error"]
+    assert status == 422 and answer["field"] == "net_file" and "'Z'" in answer["detail"]
     status, answer = send(
-        url, "POST", "/v1/junctions", {"area": "net", "net_file": str(net), "junction_ids": ["C"]}
+        url, "POST", "/v1/areas", {"area": "net", "net_file": str(net), "junction_ids": ["C"]}
     )
     assert status == 201 and answer["junctions"] == ["C"] and answer["incoming_lanes"] == 8
-    assert send(url, "DELETE", "/v1/areas/net")[0] == 200
+    assert send(url, "DELETE", "/v1/areas/net", key=answer["key"])[0] == 200

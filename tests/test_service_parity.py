@@ -3,6 +3,7 @@ in-process controller's results: the same summary (but wall time), vehicles and 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pandas as pd
@@ -10,9 +11,11 @@ import pytest
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
+from gameplan_sumo.service.outage import ServiceOutage
 from gameplan_sumo.service.process import service_process
 
 pytestmark = pytest.mark.sumo
+OUTAGE_KEYS = tuple(f.name for f in dataclasses.fields(ServiceOutage))
 
 SCENARIO = ("intersection", "--strategy", "gameplan", "--set", "duration_s=600")
 #: case -> (seed, extra overrides): full compliance, and envious drivers who defect often
@@ -44,7 +47,8 @@ def test_decision_service_run_equals_the_in_process_run(service_url, tmp_path, c
     assert local["auctions"] > 50, "the scenario must exercise the auctions"
     if case == "incentive":
         assert local["defections"] > 0, "the case must exercise defections"
-    ignore = ("wall_s", "net_file")
+    assert remote["service_outages"] == 0 and remote["service_steps_without"] == 0
+    ignore = ("wall_s", "net_file", *OUTAGE_KEYS)
     assert {k: v for k, v in remote.items() if k not in ignore} == {
         k: v for k, v in local.items() if k not in ignore
     }

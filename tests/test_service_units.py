@@ -16,7 +16,7 @@ from gameplan_sumo.model.commands import HoldAtStopLine, Release, SetSpeed, SetS
 from gameplan_sumo.model.errors import ScenarioError
 from gameplan_sumo.model.seeds import SeedPlan
 from gameplan_sumo.service import wire
-from gameplan_sumo.service.client import ServiceControllerFactory
+from gameplan_sumo.service.remote import ServiceControllerFactory
 from gameplan_sumo.service.server import is_loopback
 from gameplan_sumo.service.settings import load_settings
 

@@ -57,12 +57,31 @@ def networks_build(name: str | None, out_dir: Path) -> None:
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
     help="Require this bearer token (needed to bind beyond loopback).",
 )
-def serve(host: str, port: int, config_file: Path | None, token_file: Path | None) -> None:
+@click.option("--tls-cert", type=click.Path(path_type=Path), help="Serve HTTPS: certificate (PEM).")
+@click.option("--tls-key", type=click.Path(path_type=Path), help="The certificate's key (PEM).")
+@click.option(
+    "--tls-client-ca",
+    type=click.Path(path_type=Path),
+    help="Require client certificates signed by this CA (PEM).",
+)
+def serve(
+    host: str,
+    port: int,
+    config_file: Path | None,
+    token_file: Path | None,
+    tls_cert: Path | None,
+    tls_key: Path | None,
+    tls_client_ca: Path | None,
+) -> None:
     """Run the decision service (HTTP/JSON, OpenAPI at /openapi.json) until interrupted."""
     from ..service.server import serve as serve_forever
+    from ..service.transport import TlsFiles
     from ..sumo.netread import load_network_model
 
+    if (tls_cert is None) != (tls_key is None) or (tls_client_ca and not tls_cert):
+        fail("tls-cert: --tls-cert and --tls-key go together (and --tls-client-ca needs them)")
+    tls = TlsFiles(tls_cert, tls_key, tls_client_ca) if tls_cert and tls_key else None
     try:
-        serve_forever(host, port, config_file, token_file, reader=load_network_model)
+        serve_forever(host, port, config_file, token_file, reader=load_network_model, tls=tls)
     except ScenarioError as exc:
         fail(str(exc))

@@ -16,6 +16,7 @@ from ..run import prepare_run
 from ..run import run as run_prepared
 from ..run.files import ERROR, FCD, SUMMARY, WATCH_CONFIG
 from ..run.identity import default_run_folder
+from ..service.client import ServiceCallError
 from ..sumo.backend import SumoStartError
 from ..sumo.binaries import binary, sumo_home
 from .common import (
@@ -158,7 +159,7 @@ def run(
 
     remote = {}
     if decision_service:
-        from ..service.client import ServiceControllerFactory
+        from ..service.remote import ServiceControllerFactory
 
         remote["make_controller"] = ServiceControllerFactory(decision_service, scn.seed)
     try:
@@ -180,9 +181,15 @@ def run(
     except SumoStartError as exc:
         bar.close()
         fail(str(exc), EXIT_RUN_FAILED if attach_port is not None else 2)
+    except ServiceCallError as exc:
+        bar.close()
+        fail(f"run failed: {exc}; details in {out / ERROR}", EXIT_RUN_FAILED)
     except Exception as exc:  # noqa: BLE001 - any simulation failure: say it, keep error.json
         bar.close()
         fail(f"run failed ({type(exc).__name__}: {exc}); details in {out / ERROR}", EXIT_RUN_FAILED)
+    finally:
+        if remote:
+            remote["make_controller"].close()  # delete the run's area
     bar.close()
     if shown_wait and sys.stderr.isatty():
         click.echo(err=True)  # end the countdown's line

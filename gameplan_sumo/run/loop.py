@@ -68,7 +68,7 @@ from .junctions import collisions_at_observed, conflicts_at_junctions, junction_
 from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
 from .ssm import read_conflicts, safety_figures, serious
-from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000
+from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000, service_section
 
 ProgressCallback = Callable[[float, float], None]
 #: Builds a run's controller from the strategy name and its context (None: SUMO's own rules).
@@ -395,4 +395,5 @@ def _summarise(
         control=control,
         safety=safety,
         scenario_digest=scenario_digest(s, prep.net_path),
+        service=service_section(controller),
     )

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from ..control.deadlock import DeadlockEvent
+from ..service.outage import ReportsOutage, ServiceOutage
 from ..sumo.outputs import Collision
 
 
@@ -206,13 +207,15 @@ class RunSummary:
     #: Collisions on the junctions under control (under SUMO's own rules: on the junctions
     #: a controller would take, observed), from SUMO's collision check.
     collisions_controlled: int = 0
+    #: Outages of the decision service (``run --decision-service`` only).
+    service: ServiceOutage | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The flat mapping written to ``summary.json``."""
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name in ("trips", "episodes", "control", "safety"):
+            if f.name in ("trips", "episodes", "control", "safety", "service"):
                 if value is not None:
                     out.update(dataclasses.asdict(value))
             elif f.name == "deadlock_events":
@@ -231,3 +234,8 @@ class RunSummary:
             else:
                 out[f.name] = value
         return out
+
+
+def service_section(controller: object) -> ServiceOutage | None:
+    """The decision-service record of a run that asked one (None for any other)."""
+    return controller.outage() if isinstance(controller, ReportsOutage) else None

@@ -1,28 +1,37 @@
-"""The decision service's HTTP API (FastAPI): register junctions, post observations, read
-state, health and metrics. Handlers run on the event loop one at a time, so each request
-sees and leaves a consistent state; every bad input is a 4xx naming its field."""
+"""The decision service's HTTP API (FastAPI): areas as a resource (created, read, listed,
+replaced, reset and deleted by their owner), observations and defections, junction state,
+health and metrics. Decisions run on worker threads (``decisions``), one at a time per
+area, so each request sees and leaves a consistent area; every refusal is a problem
+document naming its field (``errors``)."""
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import hashlib
-import hmac
-import time
+import logging
 
-from fastapi import FastAPI, Query
+from fastapi import APIRouter, FastAPI, Path, Query, Security
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
+from fastapi.security import APIKeyHeader, HTTPBearer
 from prometheus_client import CONTENT_TYPE_LATEST
 from starlette.exceptions import HTTPException
 
 from .. import __version__
 from .building import NetworkReader
-from .errors import ServiceError
+from .decisions import Decisions
+from .errors import ServiceError, problem
+from .guard import Guard
 from .metrics import ServiceMetrics
+from .openapi import document
 from .registry import Areas
 from .schema import (
+    AreaList,
+    AreaState,
     DefectionAnswer,
     DefectionReport,
-    ErrorAnswer,
+    Id,
     ObservationAnswer,
     ObservationBatch,
     Registration,
@@ -30,86 +39,23 @@ from .schema import (
 )
 from .settings import ServiceSettings
 
-ERRORS = {code: {"model": ErrorAnswer} for code in (401, 403, 404, 409, 413, 422)}
-OPEN_PATHS = ("/healthz",)
-
-
-def _error(status: int, field: str, message: str, more: list[str] | None = None) -> JSONResponse:
-    body = {"field": field, "error": f"{field}: {message}", "errors": more or []}
-    return JSONResponse(body, status_code=status)
-
-
-class Guard:
-    """ASGI middleware: bearer token, body size limit, and request metrics."""
-
-    def __init__(self, app, settings: ServiceSettings, metrics: ServiceMetrics, token: str | None):
-        self.app, self.settings, self.metrics, self.token = app, settings, metrics, token
-
-    async def __call__(self, scope, receive, send):
-        if scope["type"] != "http":
-            return await self.app(scope, receive, send)
-        started, status = time.perf_counter(), [500]
-
-        async def send_status(message):
-            if message["type"] == "http.response.start":
-                status[0] = message["status"]
-            await send(message)
-
-        try:
-            refusal = self._refusal(scope)
-            if refusal is None:
-                receive, refusal = await self._buffered(scope, receive)
-            if refusal is not None:
-                await refusal(scope, receive, send_status)
-            else:
-                await self.app(scope, receive, send_status)
-        finally:
-            route = scope.get("route")
-            path = getattr(route, "path", "unmatched")
-            self.metrics.record(path, status[0], time.perf_counter() - started)
-
-    def _refusal(self, scope) -> JSONResponse | None:
-        headers = dict(scope.get("headers") or ())
-        if self.token and scope["path"] not in OPEN_PATHS:
-            given = headers.get(b"authorization", b"").decode("latin-1")
-            if not hmac.compare_digest(given.encode(), f"Bearer {self.token}".encode()):
-                return _error(401, "authorization", "a valid bearer token is required")
-        length = headers.get(b"content-length")
-        if length is not None and (
-            not length.isdigit() or int(length) > self.settings.max_body_bytes
-        ):
-            return _error(413, "body", f"larger than {self.settings.max_body_bytes} bytes")
-        return None
-
-    async def _buffered(self, scope, receive):
-        """Read the whole body (up to the limit) and replay it to the app."""
-        if scope["method"] not in ("POST", "PUT", "PATCH"):
-            return receive, None
-        chunks, size, limit = [], 0, self.settings.max_body_bytes
-        while True:
-            message = await receive()
-            if message["type"] != "http.request":
-                return receive, None
-            size += len(message.get("body", b""))
-            if size > limit:
-                return receive, _error(413, "body", f"larger than {limit} bytes")
-            chunks.append(message.get("body", b""))
-            if not message.get("more_body"):
-                break
-        body, sent = b"".join(chunks), [False]
-
-        async def replay():
-            if sent[0]:
-                return await receive()
-            sent[0] = True
-            return {"type": "http.request", "body": body, "more_body": False}
-
-        return replay, None
+log = logging.getLogger("gameplan_sumo.service")
+bearer = HTTPBearer(
+    auto_error=False,
+    description="The token of `serve --token-file` (needed by every path but /healthz).",
+)
+area_key = APIKeyHeader(
+    name="X-Area-Key",
+    auto_error=False,
+    description="The key returned when the area was created: only its owner may change it.",
+)
+AreaPath = Path(description="The area's id.", max_length=128)
+VehicleQuery = Query(None, description="Add this vehicle's latest behaviour score.")
 
 
 def _field(loc: tuple) -> str:
     parts = [str(p) for p in loc]
-    if parts and parts[0] in ("body", "query", "path"):
+    if parts and parts[0] in ("body", "query", "path", "header"):
         parts = parts[1:] if len(parts) > 1 and not parts[1].isdigit() else parts[:1]
     return ".".join(parts) or "body"
 
@@ -118,98 +64,191 @@ def create_app(
     settings: ServiceSettings | None = None,
     reader: NetworkReader | None = None,
     token: str | None = None,
+    hosts: frozenset[str] | None = None,
 ) -> FastAPI:
-    """The service app; ``reader`` reads ``.net.xml`` files (None: explicit models only)."""
+    """The service app; ``reader`` reads ``.net.xml`` files (None: explicit models only);
+    ``hosts``: the Host names it answers for (None: any)."""
     settings = settings or ServiceSettings()
     areas = Areas(settings, reader)
-    metrics = ServiceMetrics(areas.tracked_vehicles, lambda: len(areas.owner))
+    metrics = ServiceMetrics(
+        areas.tracked_vehicles, lambda: len(areas.owner), lambda: len(areas.failed())
+    )
+    areas.on_drop = metrics.forget_junctions
+    decisions = Decisions(settings.decision_workers, settings.decision_deadline_s)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(_app):
+        yield
+        decisions.close()
+
     app = FastAPI(
         title="gameplan-sumo decision service",
         version=__version__,
-        description="GamePlan junction auctions over observed vehicles (see the README).",
+        description="GamePlan junction auctions over observed vehicles (docs/service.md).",
+        lifespan=lifespan,
     )
-    app.state.areas, app.state.metrics = areas, metrics
-    app.add_middleware(Guard, settings=settings, metrics=metrics, token=token)
+    app.state.areas, app.state.metrics, app.state.decisions = areas, metrics, decisions
+    app.add_middleware(Guard, settings=settings, metrics=metrics, token=token, hosts=hosts)
+    app.openapi = lambda: document(app)  # type: ignore[method-assign]
 
     @app.exception_handler(ServiceError)
     async def _service_error(_request, exc: ServiceError):
-        return _error(exc.status, exc.field, exc.message)
+        return exc.response()
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(_request, exc: RequestValidationError):
         errors = list(exc.errors())
         messages = [f"{_field(e['loc'])}: {e['msg']}" for e in errors[:20]]
         first = errors[0] if errors else {"loc": ("body",), "msg": "invalid"}
-        return _error(422, _field(first["loc"]), first["msg"], messages)
+        return problem(422, "invalid", _field(first["loc"]), first["msg"], messages)
 
     @app.exception_handler(HTTPException)
     async def _http(_request, exc: HTTPException):
-        return _error(exc.status_code, "path", str(exc.detail))
+        code = {405: "method-not-allowed", 404: "not-found"}.get(exc.status_code, "invalid")
+        return problem(exc.status_code, code, "path", str(exc.detail), headers=exc.headers)
 
     @app.exception_handler(Exception)
-    async def _crash(_request, exc: Exception):
-        return _error(500, "server", f"{type(exc).__name__}: {exc}")
+    async def _crash(request, exc: Exception):
+        log.error("%s %s failed", request.method, request.url.path, exc_info=exc)
+        return problem(500, "internal", "server", "the service failed (see its log)")
 
     @app.get("/healthz")
     async def healthz() -> dict:
-        """Liveness: always answers (no token needed)."""
+        """Liveness (no token needed): ``degraded`` while an area is marked failed."""
+        failed = areas.failed()
         return {
-            "status": "ok",
+            "status": "degraded" if failed else "ok",
             "version": __version__,
-            "areas": len(areas.areas),
+            "areas": len(areas.entries),
+            "failed_areas": failed,
             "junctions": len(areas.owner),
             "tracked_vehicles": areas.tracked_vehicles(),
         }
 
-    @app.get("/metrics", response_class=Response)
+    v1 = APIRouter(dependencies=[Security(bearer)])
+
+    @v1.get("/metrics", response_class=Response)
     async def prometheus() -> Response:
         """Prometheus text format."""
         return Response(metrics.text(), media_type=CONTENT_TYPE_LATEST)
 
-    @app.post(
-        "/v1/junctions", status_code=201, responses={201: {"model": RegistrationAnswer}, **ERRORS}
-    )
-    async def register(registration: Registration) -> JSONResponse:
-        """Register an area: junctions from a ``.net.xml`` or an explicit model."""
-        return JSONResponse(areas.register(registration), status_code=201)
+    async def build(reg: Registration, area_id: str):
+        loop = asyncio.get_running_loop()
+        return await loop.run_in_executor(decisions.pool, areas.build, reg, area_id)
 
-    @app.get("/v1/junctions/{junction_id}", responses=ERRORS)
+    def created(area, reg: Registration, key: str, status: int) -> JSONResponse:
+        body = {
+            "area": area.id,
+            "key": key,
+            "lease_s": settings.lease_s,
+            "strategy": reg.strategy,
+            "seed": reg.seed,
+            "junctions": list(area.junctions),
+            "incoming_lanes": sum(len(j.incoming_lanes) for j in area.junctions.values()),
+        }
+        headers = {"Location": f"/v1/areas/{area.id}"}
+        return JSONResponse(body, status_code=status, headers=headers)
+
+    @v1.post("/v1/areas", status_code=201, responses={201: {"model": RegistrationAnswer}})
+    async def create_area(registration: Registration) -> JSONResponse:
+        """Create an area: junctions from a ``.net.xml`` or an explicit model. Its id is
+        ``area`` (refused with 409 if taken) or issued by the server; the answer's ``key``
+        makes its holder the area's owner."""
+        area_id = registration.area or areas.new_id()
+        if area_id in areas.entries:
+            raise ServiceError(409, "area", f"{area_id!r} exists", "area-exists")
+        area = await build(registration, area_id)
+        return created(area, registration, areas.add(area, registration), 201)
+
+    @v1.get("/v1/areas", responses={200: {"model": AreaList}})
+    async def list_areas() -> dict:
+        """Every live area (ids, junctions, status, lease)."""
+        areas.sweep()
+        return {"areas": [areas.describe(a) for a in sorted(areas.entries)]}
+
+    @v1.get("/v1/areas/{area_id}", responses={200: {"model": AreaState}})
+    async def get_area(area_id: str = AreaPath) -> dict:
+        """One area: junctions, ``status`` (``ok``/``failed``), clock, lease left."""
+        return areas.describe(area_id)
+
+    @v1.put("/v1/areas/{area_id}", responses={200: {"model": RegistrationAnswer}})
+    async def replace_area(
+        registration: Registration, area_id: str = AreaPath, key: str | None = Security(area_key)
+    ) -> JSONResponse:
+        """Replace the owner's area with a new registration (its state is dropped)."""
+        if registration.area not in (None, area_id):
+            raise ServiceError(422, "area", f"must be {area_id!r} or left out (the path's id)")
+        areas.check_owner(area_id, key)
+        area = await build(registration, area_id)
+        return created(area, registration, areas.add(area, registration, key), 200)
+
+    @v1.post("/v1/areas/{area_id}/reset", responses={200: {"model": RegistrationAnswer}})
+    async def reset_area(
+        area_id: str = AreaPath, key: str | None = Security(area_key)
+    ) -> JSONResponse:
+        """Rebuild the owner's area from its registration (after a failure, or to start over)."""
+        registration = areas.check_owner(area_id, key).registration
+        area = await build(registration, area_id)
+        return created(area, registration, areas.add(area, registration, key), 200)
+
+    @v1.delete("/v1/areas/{area_id}")
+    async def remove_area(area_id: str = AreaPath, key: str | None = Security(area_key)) -> dict:
+        """Drop the owner's area and its state (its junctions can be registered again)."""
+        areas.remove(area_id, key)
+        return {"area": area_id, "removed": True}
+
+    @v1.get("/v1/junctions/{junction_id}")
     async def junction(
-        junction_id: str, vehicle: str | None = Query(None, max_length=128)
+        junction_id: str = Path(description="A registered junction's id.", max_length=128),
+        vehicle: Id | None = VehicleQuery,
     ) -> JSONResponse:
         """A junction's state, recent auctions and (``?vehicle=``) a vehicle's profile."""
         area = areas.of_junction(junction_id)
-        state = area.junction_state(junction_id)
-        if vehicle is not None:
-            state["profile"] = area.profile_of(vehicle)
-            if state["profile"] is None:
-                raise ServiceError(404, "vehicle", f"no profile score for {vehicle!r}")
-        return JSONResponse(state)
 
-    @app.delete("/v1/areas/{area_id}", responses=ERRORS)
-    async def remove_area(area_id: str) -> dict:
-        """Drop an area and its state (its junctions can be registered again)."""
-        areas.remove(area_id)
-        return {"area": area_id, "removed": True}
+        def read() -> dict:
+            state = area.junction_state(junction_id)
+            if vehicle is not None:
+                state["profile"] = area.profile_of(vehicle)
+                if state["profile"] is None:
+                    raise ServiceError(404, "vehicle", f"no profile score for {vehicle!r}")
+            return state
 
-    @app.post("/v1/observations", responses={200: {"model": ObservationAnswer}, **ERRORS})
-    async def observe(batch: ObservationBatch) -> JSONResponse:
+        return JSONResponse(await decisions.read(area, read))
+
+    @v1.post("/v1/observations", responses={200: {"model": ObservationAnswer}})
+    async def observe(
+        batch: ObservationBatch, key: str | None = Security(area_key)
+    ) -> JSONResponse:
         """One timestamped batch of vehicle states -> turn orders, hold/go, commands."""
         limit = settings.max_vehicles_per_batch
         if len(batch.vehicles) > limit:
-            raise ServiceError(413, "vehicles", f"{len(batch.vehicles)} vehicles (limit {limit})")
-        area = areas.area(batch.area)
-        digest = hashlib.blake2b(batch.model_dump_json().encode(), digest_size=16).hexdigest()
-        answer = area.observe(batch, digest)
-        if answer["status"] == "applied":
+            raise ServiceError(
+                413,
+                "vehicles",
+                f"{len(batch.vehicles)} vehicles (limit {limit})",
+                "batch-too-large",
+            )
+        area = areas.owned(batch.area, key)
+
+        def decide() -> dict:
+            digest = hashlib.blake2b(batch.model_dump_json().encode(), digest_size=16)
+            return area.observe(batch, digest.hexdigest())
+
+        answer = await decisions.run(area, decide)
+        live = areas.entries.get(area.id)
+        if answer["status"] == "applied" and live is not None and live.area is area:
             metrics.observations.inc(len(batch.vehicles))
             for a in answer["auctions"]:
                 metrics.auctions.labels(a["junction"]).inc()
         return JSONResponse(answer)
 
-    @app.post("/v1/defections", responses={200: {"model": DefectionAnswer}, **ERRORS})
-    async def defection(report: DefectionReport) -> JSONResponse:
+    @v1.post("/v1/defections", responses={200: {"model": DefectionAnswer}})
+    async def defection(
+        report: DefectionReport, key: str | None = Security(area_key)
+    ) -> JSONResponse:
         """A vehicle went out of turn: it blocks conflicting movements until it has left."""
-        return JSONResponse(areas.area(report.area).defect(report))
+        area = areas.owned(report.area, key)
+        return JSONResponse(await decisions.run(area, lambda: area.defect(report)))
 
+    app.include_router(v1)
     return app

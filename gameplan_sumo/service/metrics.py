@@ -11,9 +11,15 @@ LATENCY_BUCKETS_S = (0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.25, 1
 
 
 class ServiceMetrics:
-    """Requests, their latency, auctions, errors, registered junctions, tracked vehicles."""
+    """Requests, their latency, auctions (labelled by the junctions of live areas only),
+    errors, registered junctions, tracked vehicles, failed areas."""
 
-    def __init__(self, tracked: Callable[[], int], junctions: Callable[[], int]) -> None:
+    def __init__(
+        self,
+        tracked: Callable[[], int],
+        junctions: Callable[[], int],
+        failed: Callable[[], int] = lambda: 0,
+    ) -> None:
         self.registry = CollectorRegistry()
         r = self.registry
         self.requests = Counter(
@@ -37,6 +43,14 @@ class ServiceMetrics:
             "gameplan_vehicles_tracked", "Vehicles tracked over all areas", registry=r
         ).set_function(tracked)
         Gauge("gameplan_junctions", "Junctions registered", registry=r).set_function(junctions)
+        Gauge(
+            "gameplan_areas_failed", "Areas whose controller failed (until reset)", registry=r
+        ).set_function(failed)
+
+    def forget_junctions(self, junction_ids: list[str]) -> None:
+        """Drop the labels of junctions no live area has (bounded label sets)."""
+        for jid in junction_ids:
+            self.auctions.remove(jid)
 
     def record(self, route: str, status: int, seconds: float) -> None:
         self.requests.labels(route, str(status)).inc()

@@ -1,4 +1,4 @@
-"""A service in a child process on a free loopback port (for tests and benchmarks)."""
+"""A service in a child process on a loopback port (for tests and benchmarks)."""
 
 from __future__ import annotations
 
@@ -19,36 +19,71 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+class ServiceProcess:
+    """``gameplan-sumo serve --port P *args`` as a child process that can be stopped,
+    killed and started again on the same port."""
+
+    def __init__(
+        self,
+        *args: str,
+        port: int | None = None,
+        log: Path | None = None,
+        https: bool = False,
+        ca_file: str | None = None,
+    ) -> None:
+        self.args, self.port, self.log = args, port or free_port(), log
+        self.url = f"{'https' if https else 'http'}://127.0.0.1:{self.port}"
+        self.ca_file = ca_file
+        self.proc: subprocess.Popen | None = None
+
+    def start(self, startup_s: float = 30.0) -> str:
+        """Start it; its URL once ``/healthz`` answers (at most ``startup_s``)."""
+        cmd = [sys.executable, "-m", "gameplan_sumo.cli", "serve", "--port", str(self.port)]
+        sink = open(self.log, "ab") if self.log else subprocess.DEVNULL  # noqa: SIM115
+        try:
+            self.proc = subprocess.Popen([*cmd, *self.args], stdout=sink, stderr=subprocess.STDOUT)
+        finally:
+            if self.log:
+                sink.close()
+        client = ServiceClient(self.url, timeout_s=2.0, ca_file=self.ca_file)
+        deadline = time.monotonic() + startup_s
+        try:
+            while True:
+                if self.proc.poll() is not None:
+                    raise RuntimeError(f"the service exited with {self.proc.returncode}: {cmd}")
+                try:
+                    if client.call("GET", "/healthz")[0] == 200:
+                        return self.url
+                except Exception:  # noqa: BLE001 - not listening yet
+                    client.close()
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"the service did not answer within {startup_s} s")
+                time.sleep(0.1)
+        finally:
+            client.close()
+
+    def kill(self) -> None:
+        """SIGKILL: no shutdown, the state is lost (as in a crash)."""
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait(10)
+
+    def stop(self) -> None:
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.kill()
+
+
 @contextlib.contextmanager
 def service_process(*args: str, startup_s: float = 30.0, log: Path | None = None) -> Iterator[str]:
     """``gameplan-sumo serve --port P *args`` in a child process; yields its URL once
-    ``/healthz`` answers (at most ``startup_s``), and stops it afterwards."""
-    port = free_port()
-    cmd = [sys.executable, "-m", "gameplan_sumo.cli", "serve", "--port", str(port), *args]
-    sink = open(log, "wb") if log else subprocess.DEVNULL  # noqa: SIM115 - closed below
-    proc = subprocess.Popen(cmd, stdout=sink, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
+    ``/healthz`` answers, and stops it afterwards."""
+    service = ServiceProcess(*args, log=log)
     try:
-        client, deadline = ServiceClient(url, timeout_s=2.0), time.monotonic() + startup_s
-        while True:
-            if proc.poll() is not None:
-                raise RuntimeError(f"the service exited with {proc.returncode}: {cmd}")
-            try:
-                if client.call("GET", "/healthz")[0] == 200:
-                    break
-            except Exception:  # noqa: BLE001 - not listening yet
-                client.close()
-            if time.monotonic() > deadline:
-                raise TimeoutError(f"the service did not answer within {startup_s} s")
-            time.sleep(0.1)
-        client.close()
-        yield url
+        yield service.start(startup_s)
     finally:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(10)
-        if log:
-            sink.close()
+        service.stop()

@@ -1,7 +1,15 @@
-"""All areas of one service process, and which area owns each junction (ids are unique
-across the service, so one roadside client can never steer another's junction)."""
+"""All areas of one service process: who owns each (the area key issued at creation), how
+long each lives without traffic (its lease), and which area owns each junction (ids are
+unique across the service, so one roadside client can never steer another's junction)."""
 
 from __future__ import annotations
+
+import hashlib
+import hmac
+import secrets
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from .building import NetworkReader, build_controller, network_of
 from .errors import ServiceError
@@ -10,67 +18,172 @@ from .settings import ServiceSettings
 from .state import Area
 
 
+def _digest(key: str) -> bytes:
+    return hashlib.sha256(key.encode("utf-8", "surrogatepass")).digest()
+
+
+@dataclass
+class Owned:
+    """An area with its owner's key (as a digest), its registration and its lease."""
+
+    area: Area
+    registration: Registration
+    key_digest: bytes
+    #: When the lease ends (``time.monotonic()`` [s]); renewed by traffic.
+    expires_s: float
+
+
 class Areas:
-    """Registers, finds and drops areas within the service's limits."""
+    """Creates, finds, replaces and drops areas within the service's limits."""
 
-    def __init__(self, settings: ServiceSettings, reader: NetworkReader | None = None) -> None:
-        self.settings = settings
-        self.reader = reader
-        self.areas: dict[str, Area] = {}
+    def __init__(
+        self,
+        settings: ServiceSettings,
+        reader: NetworkReader | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.settings, self.reader, self.clock = settings, reader, clock
+        self.entries: dict[str, Owned] = {}
         self.owner: dict[str, str] = {}  # junction id -> area id
+        #: Called with the junction ids of every area dropped (metric labels go with them).
+        self.on_drop: Callable[[list[str]], None] = lambda _ids: None
 
-    def register(self, reg: Registration) -> dict:
-        """Build and add an area; nothing changes unless every check passes."""
+    @property
+    def areas(self) -> dict[str, Area]:
+        return {a: e.area for a, e in self.entries.items()}
+
+    # -- building and registering ------------------------------------------------------
+
+    def build(self, reg: Registration, area_id: str) -> Area:
+        """An area built from ``reg`` (no state changes: safe off the event loop)."""
         network, profile_context = network_of(reg, self.reader, self.settings.net_dirs)
-        ids = list(network.junctions)
-        area_id = reg.area or ids[0]
-        if area_id in self.areas and not reg.replace:
-            raise ServiceError(409, "area", f"{area_id!r} exists (set replace: true to reset it)")
+        if reg.behavior.radius_m > self.settings.max_radius_m:
+            raise ServiceError(
+                422,
+                "behavior.radius_m",
+                f"{reg.behavior.radius_m} m is above this service's max_radius_m "
+                f"({self.settings.max_radius_m} m)",
+                "limit-exceeded",
+            )
+        controller = build_controller(reg, network, profile_context)
+        return Area(
+            area_id,
+            reg.strategy,
+            controller,
+            network.junctions,
+            self.settings,
+            reg.behavior.radius_m,
+        )
+
+    def new_id(self) -> str:
+        while True:
+            area_id = f"area-{secrets.token_hex(6)}"
+            if area_id not in self.entries:
+                return area_id
+
+    def add(self, area: Area, reg: Registration, key: str | None = None) -> str:
+        """Add a built area (replacing one of the same id when ``key`` is its owner's);
+        returns the area's key (a new one unless replacing)."""
+        self.sweep()
+        if area.id in self.entries:
+            if key is None:
+                raise ServiceError(409, "area", f"{area.id!r} exists", "area-exists")
+            self.check_owner(area.id, key)
         field = "junctions" if reg.junctions is not None else "junction_ids"
-        for k, jid in enumerate(ids):
+        for k, jid in enumerate(area.junctions):
             holder = self.owner.get(jid)
-            if holder is not None and holder != area_id:
-                raise ServiceError(409, f"{field}.{k}", f"junction {jid!r} is in area {holder!r}")
-        kept = sum(1 for a in self.owner.values() if a != area_id)
-        if kept + len(ids) > self.settings.max_junctions:
+            if holder is not None and holder != area.id:
+                raise ServiceError(
+                    409, f"{field}.{k}", f"junction {jid!r} is in area {holder!r}", "junction-taken"
+                )
+        kept = sum(1 for a in self.owner.values() if a != area.id)
+        limit = self.settings.max_junctions
+        if kept + len(area.junctions) > limit:
             raise ServiceError(
                 422,
                 field,
-                f"would make {kept + len(ids)} junctions (limit {self.settings.max_junctions})",
+                f"would make {kept + len(area.junctions)} junctions (limit {limit})",
+                "limit-exceeded",
             )
-        controller = build_controller(reg, network, profile_context)
-        self.remove(area_id, missing_ok=True)
-        self.areas[area_id] = Area(
-            area_id, reg.strategy, controller, network.junctions, self.settings
-        )
-        self.owner.update(dict.fromkeys(ids, area_id))
-        return {
-            "area": area_id,
-            "strategy": reg.strategy,
-            "seed": reg.seed,
-            "junctions": ids,
-            "incoming_lanes": sum(len(j.incoming_lanes) for j in network.junctions.values()),
-        }
+        key = key or secrets.token_urlsafe(24)
+        self._drop(area.id)
+        self.entries[area.id] = Owned(area, reg, _digest(key), self.clock() + self.lease_s)
+        self.owner.update(dict.fromkeys(area.junctions, area.id))
+        return key
 
-    def remove(self, area_id: str, missing_ok: bool = False) -> None:
-        if area_id not in self.areas:
-            if missing_ok:
-                return
-            raise ServiceError(404, "area", f"no area {area_id!r}")
-        del self.areas[area_id]
-        self.owner = {j: a for j, a in self.owner.items() if a != area_id}
+    @property
+    def lease_s(self) -> float:
+        return self.settings.lease_s
 
-    def area(self, area_id: str) -> Area:
+    # -- finding, owning, dropping -----------------------------------------------------
+
+    def entry(self, area_id: str) -> Owned:
+        self.sweep()
         try:
-            return self.areas[area_id]
+            return self.entries[area_id]
         except KeyError:
-            raise ServiceError(404, "area", f"no area {area_id!r} (register it first)") from None
+            raise ServiceError(404, "area", f"no area {area_id!r} (create it first)") from None
+
+    def check_owner(self, area_id: str, key: str | None) -> Owned:
+        """The area, if ``key`` is its owner's (403 otherwise); renews its lease."""
+        entry = self.entry(area_id)
+        if key is None or not hmac.compare_digest(_digest(key), entry.key_digest):
+            raise ServiceError(403, "x-area-key", f"not the key of area {area_id!r}", "not-owner")
+        entry.expires_s = self.clock() + self.lease_s
+        return entry
+
+    def owned(self, area_id: str, key: str | None) -> Area:
+        return self.check_owner(area_id, key).area
+
+    def remove(self, area_id: str, key: str | None) -> None:
+        self.check_owner(area_id, key)
+        self._drop(area_id)
+
+    def _drop(self, area_id: str) -> None:
+        entry = self.entries.pop(area_id, None)
+        if entry is None:
+            return
+        ids = list(entry.area.junctions)
+        for jid in ids:
+            if self.owner.get(jid) == area_id:
+                del self.owner[jid]
+        self.on_drop(ids)
+
+    def sweep(self) -> list[str]:
+        """Drop the areas whose lease ended; their ids."""
+        now = self.clock()
+        gone = [
+            a for a, e in self.entries.items() if e.expires_s <= now and not e.area.turn.locked()
+        ]
+        for area_id in gone:
+            self._drop(area_id)
+        return gone
 
     def of_junction(self, jid: str) -> Area:
+        self.sweep()
         try:
-            return self.areas[self.owner[jid]]
+            return self.entries[self.owner[jid]].area
         except KeyError:
             raise ServiceError(404, "junction_id", f"no junction {jid!r} is registered") from None
 
     def tracked_vehicles(self) -> int:
-        return sum(len(a.vehicles) for a in self.areas.values())
+        return sum(len(e.area.vehicles) for e in self.entries.values())
+
+    def failed(self) -> list[str]:
+        return sorted(a for a, e in self.entries.items() if e.area.failed)
+
+    def describe(self, area_id: str) -> dict:
+        """What ``GET /v1/areas/{id}`` shows (never the key)."""
+        e = self.entry(area_id)
+        a = e.area
+        return {
+            "area": a.id,
+            "strategy": a.strategy,
+            "seed": e.registration.seed,
+            "junctions": list(a.junctions),
+            "status": "failed" if a.failed else "ok",
+            "failure": a.failed,
+            "last_time_s": a.last_time_s,
+            "tracked_vehicles": len(a.vehicles),
+            "lease_left_s": round(max(0.0, e.expires_s - self.clock()), 3),
+        }

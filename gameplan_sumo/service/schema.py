@@ -185,10 +185,8 @@ class Registration(BaseModel):
     ``junction_ids`` or an explicit ``junctions`` model (with ``lane_speed_m_s``)."""
 
     model_config = STRICT
-    #: Area id (default: the first junction id); observations name it.
+    #: Area id (refused with 409 if taken; left out: the server issues one).
     area: Id | None = None
-    #: Replace an existing area of that id (its state is dropped).
-    replace: bool = False
     strategy: Id = "gameplan"
     #: The scenario seed: the controller draws from its ``control`` stream.
     seed: int = Field(1, ge=0, le=2**63 - 1)
@@ -333,15 +331,45 @@ class DefectionAnswer(BaseModel):
 
 class RegistrationAnswer(BaseModel):
     area: str
+    #: The area key: send it as ``X-Area-Key`` to post to, replace, reset or delete the area.
+    key: str
+    #: The area is dropped after this long without traffic [s].
+    lease_s: float
     strategy: str
     seed: int
     junctions: list[str]
     incoming_lanes: int
 
 
-class ErrorAnswer(BaseModel):
+class AreaState(BaseModel):
+    area: str
+    strategy: str
+    seed: int
+    junctions: list[str]
+    #: ``failed``: its controller raised; observations get 409 until its owner resets it.
+    status: Literal["ok", "failed"]
+    failure: str | None
+    #: Time of the last observation applied [s] (None: none yet).
+    last_time_s: float | None
+    tracked_vehicles: int
+    #: Time until the area is dropped unless used [s].
+    lease_left_s: float
+
+
+class AreaList(BaseModel):
+    areas: list[AreaState]
+
+
+class Problem(BaseModel):
+    """An RFC 9457 problem document (``application/problem+json``)."""
+
+    type: str
+    title: str
+    status: int
+    #: Stable error code (``invalid``, ``not-owner``, ``time-order``, ``busy``, …).
+    code: str
     #: The field (dotted path) or resource at fault, e.g. ``vehicles.3.speed_m_s``.
     field: str
-    error: str
+    detail: str
     #: Every problem found, when there were several.
     errors: list[str] = []

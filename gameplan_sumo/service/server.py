@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import ipaddress
+import stat
 from pathlib import Path
 
 from ..model.errors import ScenarioError
 from .building import NetworkReader
+from .guard import LOOPBACK_HOSTS
 from .settings import load_settings
+from .transport import TlsFiles, timed_protocol
 
 LOOPBACK_NAMES = ("localhost",)
 #: Keep idle client connections open this long [s] (a simulation may pause between steps).
@@ -24,10 +27,17 @@ def is_loopback(host: str) -> bool:
 
 
 def read_token(path: Path) -> str:
+    """The token in ``path``; refused if others may read the file (mode beyond 0600)."""
     try:
+        mode = Path(path).stat().st_mode
         token = Path(path).read_text(encoding="utf-8").strip()
     except OSError as exc:
         raise ScenarioError(f"token-file: cannot read {path}: {exc}") from None
+    if mode & (stat.S_IRWXG | stat.S_IRWXO):
+        raise ScenarioError(
+            f"token-file: {path} may be read by others (mode {stat.S_IMODE(mode):o}); "
+            f"chmod 600 {path}"
+        )
     if len(token) < 16 or any(c.isspace() for c in token):
         raise ScenarioError(f"token-file: {path} must hold one token of 16+ characters")
     return token
@@ -39,17 +49,23 @@ def serve(
     config: Path | None = None,
     token_file: Path | None = None,
     reader: NetworkReader | None = None,
+    tls: TlsFiles | None = None,
 ) -> None:
-    """Serve until interrupted. Off loopback only with a bearer token (ScenarioError if not)."""
+    """Serve until interrupted. Off loopback only with a bearer token (ScenarioError if not);
+    on loopback only for requests naming a loopback Host (no DNS rebinding)."""
     import uvicorn
 
     from .app import create_app
 
     settings = load_settings(config)
     token = read_token(token_file) if token_file is not None else None
-    if token is None and not is_loopback(host):
+    loopback = is_loopback(host)
+    if token is None and not loopback:
         raise ScenarioError(f"host: {host} is not loopback; serving it needs --token-file")
-    app = create_app(settings, reader, token)
+    if tls is not None:
+        tls.check()
+    hosts = frozenset(LOOPBACK_HOSTS | {host}) if loopback else None
+    app = create_app(settings, reader, token, hosts)
     uvicorn.run(
         app,
         host=host,
@@ -57,4 +73,7 @@ def serve(
         log_level="warning",
         access_log=False,
         timeout_keep_alive=KEEP_ALIVE_S,
+        limit_concurrency=settings.max_connections,
+        http=timed_protocol(settings.read_timeout_s),
+        **(tls.uvicorn_options() if tls else {}),
     )

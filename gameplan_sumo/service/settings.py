@@ -34,6 +34,25 @@ class ServiceSettings(BaseModel):
     recent_auctions: int = Field(20, ge=0, le=1000)
     #: Folders from which ``net_file`` registrations may read (empty: the server's cwd).
     net_dirs: tuple[str, ...] = ()
+    #: An area nobody has used (observations, defections, its owner's calls) for this long
+    #: is dropped [s]; each such call renews the lease.
+    lease_s: float = Field(600.0, gt=0, le=7 * 86_400)
+    #: A decision not done in this time is answered 503 with ``Retry-After`` [s]; it still
+    #: finishes and is kept (the same batch again then gets its answer).
+    decision_deadline_s: float = Field(2.0, gt=0, le=600)
+    #: Threads that run decisions (one area's decisions never run in parallel).
+    decision_workers: int = Field(2, ge=1, le=64)
+    #: Largest behaviour-profile neighbour radius a registration may ask for [m].
+    max_radius_m: float = Field(100.0, gt=0, le=1000)
+    #: Most vehicles one batch may put within ``radius_m`` of each other, chained (the
+    #: largest group the profile's closeness step must solve at once).
+    max_component_vehicles: int = Field(1_000, ge=1, le=MAX_BATCH_CAP)
+    #: Requests per second per client address (0: no limit); 429 with ``Retry-After`` past it.
+    rate_limit_per_s: float = Field(0.0, ge=0, le=1e6)
+    #: Open connections at most (uvicorn ``limit_concurrency``: 503 beyond it).
+    max_connections: int = Field(256, ge=1, le=100_000)
+    #: A request's headers and body must arrive within this time [s] (else 408, closed).
+    read_timeout_s: float = Field(10.0, gt=0, le=600)
 
 
 def load_settings(path: Path | None) -> ServiceSettings:

@@ -9,13 +9,18 @@ a restart loses the state, which the next observations rebuild (profiles start a
 
 from __future__ import annotations
 
+import asyncio
+import logging
 import math
 import time
 from collections import deque
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from ..behavior import ProfileScores
+from ..behavior.cmetric import neighbour_pairs
 from ..control.bidding import ProfileBids
 from ..control.events import TurnOrderControl
 from ..model.commands import HoldAtStopLine, Release
@@ -30,18 +35,46 @@ from .wire import command_to_json, event_to_json
 #: after_next_edge, length).
 Row = tuple[float, float, float, float, str, float, str, str, float]
 
+log = logging.getLogger("gameplan_sumo.service")
+
 
 class RecordingProfile:
-    """Wraps a behaviour profile to keep its latest scores (for ``GET /v1/junctions``)."""
+    """Wraps a behaviour profile: scores only the vehicles the bidder asks for (``rows``)
+    and keeps each tracked vehicle's latest score (for ``GET /v1/junctions/{id}``)."""
 
     def __init__(self, inner) -> None:
         self.inner, self.name = inner, inner.name
-        self.last: ProfileScores | None = None
+        #: vehicle -> (time scored [s], zeta, observed [s], indicators); tracked ones only.
+        self.latest: dict[str, tuple[float, float, float, dict[str, float]]] = {}
 
     def update(self, snapshot: Snapshot, rows=None) -> ProfileScores:
-        """Scores every vehicle whatever ``rows`` asks (the API shows any vehicle's zeta)."""
-        self.last = self.inner.update(snapshot)
-        return self.last
+        scores = self.inner.update(snapshot, rows)
+        names = list(scores.indicators)
+        columns = [scores.indicators[k].tolist() for k in names]
+        for i, (vid, zeta, seen) in enumerate(
+            zip(scores.ids, scores.zeta.tolist(), scores.observed_s.tolist(), strict=True)
+        ):
+            self.latest[vid] = (
+                scores.time_s,
+                zeta,
+                seen,
+                {k: c[i] for k, c in zip(names, columns, strict=True)},
+            )
+        if len(self.latest) > len(snapshot.ids):
+            present = set(snapshot.ids)
+            self.latest = {v: s for v, s in self.latest.items() if v in present}
+        return scores
+
+
+def largest_group(x: np.ndarray, y: np.ndarray, radius_m: float) -> int:
+    """Size of the largest group of points chained by distances <= ``radius_m``."""
+    pairs = neighbour_pairs(x, y, radius_m)
+    if len(pairs) == 0:
+        return min(1, len(x))
+    n = len(x)
+    adj = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(adj, directed=False)
+    return int(np.bincount(labels).max())
 
 
 def _finite(x: float) -> float | None:
@@ -58,8 +91,11 @@ class Area:
         controller: TurnOrderControl,
         junctions: dict[str, JunctionModel],
         settings: ServiceSettings,
+        radius_m: float = 0.0,
     ) -> None:
         self.id, self.strategy, self.controller = area_id, strategy, controller
+        #: The profile's neighbour radius [m] (bounds the closeness step's groups).
+        self.radius_m = radius_m
         self.junctions = junctions
         self.settings = settings
         self.profile: RecordingProfile | None = None
@@ -74,14 +110,16 @@ class Area:
         self.holding: dict[str, str] = {}
         self.recent = {j: deque(maxlen=settings.recent_auctions) for j in junctions}
         self.lane_junction = {lane: j.id for j in junctions.values() for lane in j.incoming_lanes}
+        #: Why the controller stopped (``controller-error at t=…``); None while it works.
         self.failed: str | None = None
+        #: Held while a job runs on the area (decisions run on worker threads).
+        self.turn = asyncio.Lock()
 
     # -- observations ------------------------------------------------------------------
 
     def _check_time(self, time_s: float, digest: str | None) -> dict | None:
         """The earlier answer for a repeated batch; raise for one out of time order."""
-        if self.failed:
-            raise ServiceError(409, "area", f"{self.id!r} failed ({self.failed}); register anew")
+        self._check_working()
         last = self.last_time_s
         if last is None or time_s > last:
             return None
@@ -89,8 +127,17 @@ class Area:
             return {**self._last[1], "status": "repeated"}
         what = "a different batch at the same time as" if time_s == last else "earlier than"
         raise ServiceError(
-            409, "time_s", f"{time_s} is {what} the last observation ({last}) of area {self.id!r}"
+            409,
+            "time_s",
+            f"{time_s} is {what} the last observation ({last}) of area {self.id!r}",
+            code="time-order",
         )
+
+    def _check_working(self) -> None:
+        if self.failed:
+            raise ServiceError(
+                409, "area", f"{self.id!r} {self.failed}; its owner may reset it", "area-failed"
+            )
 
     def _next_table(self, batch: ObservationBatch) -> tuple[dict, list[str]]:
         """The vehicle table after ``batch`` (batch order first) and the expired ids."""
@@ -128,6 +175,7 @@ class Area:
                 422,
                 "vehicles",
                 f"area {self.id!r} would track {len(table)} vehicles (limit {limit})",
+                "limit-exceeded",
             )
         return table, expired
 
@@ -160,12 +208,19 @@ class Area:
             return repeated
         table, expired = self._next_table(batch)
         snap = self._snapshot(batch.time_s, table)
+        self._check_groups(snap)
         started = time.perf_counter()
         try:
             commands = self.controller.decide(snap)
-        except Exception as exc:  # the controller's state is now unknown: refuse to go on
-            self.failed = f"{type(exc).__name__} at t={batch.time_s}"
-            raise
+        except Exception:  # the controller's state is now unknown: refuse to go on
+            self.failed = f"failed at t={batch.time_s}"
+            log.exception("area %r: the controller failed at t=%s", self.id, batch.time_s)
+            raise ServiceError(
+                500,
+                "area",
+                f"the controller failed at t={batch.time_s}; the area is marked failed",
+                "internal",
+            ) from None
         decide_ms = (time.perf_counter() - started) * 1e3
         self.vehicles, self.last_time_s = table, batch.time_s
         for cmd in commands:
@@ -191,6 +246,22 @@ class Area:
         }
         self._last = (digest, answer)
         return answer
+
+    def _check_groups(self, snap: Snapshot) -> None:
+        """Refuse a batch whose vehicles form a group (within ``radius_m`` of each other,
+        chained) larger than ``max_component_vehicles``: its profile step would be slow."""
+        limit = self.settings.max_component_vehicles
+        if self.profile is None or len(snap.ids) <= limit:
+            return
+        largest = largest_group(snap.x_m, snap.y_m, self.radius_m)
+        if largest > limit:
+            raise ServiceError(
+                422,
+                "vehicles",
+                f"{largest} vehicles within {self.radius_m} m of each other, chained "
+                f"(max_component_vehicles {limit})",
+                "limit-exceeded",
+            )
 
     def _take_events(self) -> dict[str, list[dict]]:
         """The controller's new events, as JSON; its lists are emptied (bounded memory)."""
@@ -233,14 +304,15 @@ class Area:
     # -- defections and queries --------------------------------------------------------
 
     def defect(self, report: DefectionReport) -> dict:
-        if self.failed:
-            raise ServiceError(409, "area", f"{self.id!r} failed ({self.failed}); register anew")
+        self._check_working()
         if report.junction not in self.junctions:
             raise ServiceError(404, "junction", f"{report.junction!r} is not in area {self.id!r}")
         if report.vehicle not in self.vehicles:
             raise ServiceError(404, "vehicle", f"{report.vehicle!r} is not tracked")
         if self.last_time_s is None or report.time_s < self.last_time_s:
-            raise ServiceError(409, "time_s", f"before the last observation ({self.last_time_s})")
+            raise ServiceError(
+                409, "time_s", f"before the last observation ({self.last_time_s})", "time-order"
+            )
         self.controller.note_defection(report.vehicle, report.junction, report.link, report.time_s)
         self.holding.pop(report.vehicle, None)
         entries = self._take_events()["entries"]
@@ -251,17 +323,18 @@ class Area:
         }
 
     def profile_of(self, vehicle: str) -> dict | None:
-        """The vehicle's latest behaviour score (None: no profile, or not scored)."""
-        last = self.profile.last if self.profile else None
-        if last is None or vehicle not in last.ids:
+        """The vehicle's latest behaviour score (None: no profile, or never scored: only
+        vehicles whose bid a decision needed are scored)."""
+        latest = self.profile.latest.get(vehicle) if self.profile else None
+        if latest is None:
             return None
-        i = last.ids.index(vehicle)
+        time_s, zeta, seen, indicators = latest
         return {
             "vehicle": vehicle,
-            "time_s": last.time_s,
-            "zeta": _finite(float(last.zeta[i])),
-            "observed_s": _finite(float(last.observed_s[i])),
-            "indicators": {k: _finite(float(v[i])) for k, v in last.indicators.items()},
+            "time_s": time_s,
+            "zeta": _finite(zeta),
+            "observed_s": _finite(seen),
+            "indicators": {k: _finite(v) for k, v in indicators.items()},
         }
 
     def junction_state(self, jid: str) -> dict:

@@ -1,0 +1,78 @@
+"""The service's OpenAPI document: FastAPI's, with every error an endpoint can answer
+documented as ``application/problem+json`` (the ``Problem`` schema) instead of FastAPI's
+validation-error shape."""
+
+from __future__ import annotations
+
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+
+from .errors import CODES, PROBLEM_JSON
+from .schema import Problem
+
+#: Answered by the front door to any request (Host check, rate limit, connection cap,
+#: a failure of the service itself).
+COMMON = (421, 429, 500, 503)
+#: Answered to any request that needs the bearer token.
+AUTHED = (401,)
+#: Answered to any request with a body.
+WITH_BODY = (408, 413, 422)
+#: Further errors per (method, path).
+SPECIFIC: dict[tuple[str, str], tuple[int, ...]] = {
+    ("post", "/v1/areas"): (403, 409),
+    ("get", "/v1/areas/{area_id}"): (404, 422),
+    ("put", "/v1/areas/{area_id}"): (403, 404, 409),
+    ("post", "/v1/areas/{area_id}/reset"): (403, 404, 409, 422),
+    ("delete", "/v1/areas/{area_id}"): (403, 404, 422),
+    ("post", "/v1/observations"): (403, 404, 409),
+    ("post", "/v1/defections"): (403, 404, 409),
+    ("get", "/v1/junctions/{junction_id}"): (404, 422),
+}
+WHY = {
+    401: "No valid bearer token (see WWW-Authenticate)",
+    403: "Not the area's owner (X-Area-Key), or a file outside net_dirs",
+    404: "No such area, junction or vehicle",
+    408: "The body did not arrive within read_timeout_s",
+    409: "Conflict: the id is taken, time did not advance, or the area failed",
+    413: "Body or batch above the service's limits",
+    421: "The Host header names no address of this service",
+    422: "Invalid field, or a cost limit exceeded (the field is named)",
+    429: "Rate limit (see Retry-After)",
+    500: "The service failed (nothing of the failure's text is shown; see its log)",
+    503: "Busy: a decision past its deadline, or too many connections (see Retry-After)",
+}
+
+
+def _problem(status: int) -> dict:
+    return {
+        "description": WHY[status],
+        "content": {PROBLEM_JSON: {"schema": {"$ref": "#/components/schemas/Problem"}}},
+    }
+
+
+def document(app: FastAPI) -> dict:
+    """The OpenAPI document (built once)."""
+    if app.openapi_schema:
+        return app.openapi_schema
+    doc = get_openapi(
+        title=app.title, version=app.version, description=app.description, routes=app.routes
+    )
+    schemas = doc.setdefault("components", {}).setdefault("schemas", {})
+    schemas["Problem"] = Problem.model_json_schema(ref_template="#/components/schemas/{model}")
+    schemas["Problem"]["description"] += " Codes: " + ", ".join(sorted(CODES)) + "."
+    for name in ("HTTPValidationError", "ValidationError"):
+        schemas.pop(name, None)
+    for path, operations in doc["paths"].items():
+        for method, op in operations.items():
+            codes = set(COMMON) | set(SPECIFIC.get((method, path), ()))
+            if op.get("security") is not None or path != "/healthz":
+                codes |= set(AUTHED)
+            if "requestBody" in op:
+                codes |= set(WITH_BODY)
+            if op.get("parameters"):
+                codes.add(422)
+            responses = op["responses"]
+            for status in sorted(codes):
+                responses[str(status)] = _problem(status)
+    app.openapi_schema = doc
+    return doc
