@@ -136,12 +136,12 @@ def test_round_trip_holds_orders_and_releases(url):
     assert answer["vehicles"][second] == {"junction": "X", "decision": "hold"}
     hold = next(c for c in answer["commands"] if c["kind"] == "hold")
     assert hold["pos_m"] == pytest.approx(99.0)  # 1 m before the stop line
-    status, state = send(url, "GET", "/v1/junctions/X")
+    status, state = send(url, "GET", "/v1/areas/x/junctions/X")
     assert status == 200 and state["holding"] == [second] and len(state["recent_auctions"]) == 1
     status, health = send(url, "GET", "/healthz")
     assert health["tracked_vehicles"] == 2
     status, metrics = send(url, "GET", "/metrics")
-    assert 'gameplan_auctions_total{junction="X"} 1.0' in metrics
+    assert 'gameplan_auctions_total{area="x",junction="X"} 1.0' in metrics
     assert 'gameplan_requests_total{route="/v1/observations",status="200"}' in metrics
 
 
@@ -183,23 +183,26 @@ def test_profile_of_a_vehicle_under_gameplan(url):
     fresh(url, strategy="gameplan")
     for k in range(4):  # "a" enters the control zone (50 m) at the last step: scored then
         observe(url, 0.5 * k, [vehicle("a", "N2X_0", 38.0 + 4 * k), vehicle("b", "W2X_0", 5.0)])
-    status, state = send(url, "GET", "/v1/junctions/X?vehicle=a")
+    status, state = send(url, "GET", "/v1/areas/x/junctions/X?vehicle=a")
     assert status == 200 and state["profile"]["vehicle"] == "a"
     assert state["profile"]["observed_s"] == pytest.approx(2.0)
-    status, error = send(url, "GET", "/v1/junctions/X?vehicle=nobody")
+    status, error = send(url, "GET", "/v1/areas/x/junctions/X?vehicle=nobody")
     assert status == 404 and error["field"] == "vehicle"
 
 
-def test_areas_can_be_dropped_and_junction_ids_are_unique(url):
+def test_areas_are_apart_and_can_be_dropped(url):
     fresh(url)
-    status, error = send(url, "POST", "/v1/areas", registration(area="other"))
-    assert (status, error["code"], error["field"]) == (409, "junction-taken", "junctions.0")
+    fresh(url, area="other")  # the same junction ids, in an area of its own
+    observe(url, 0.0, [vehicle("a", "N2X_0", 70.0)])
+    assert send(url, "GET", "/v1/areas/other/junctions/X")[1]["vehicles"] == []
+    assert send(url, "GET", "/v1/areas/x/junctions/X")[1]["vehicles"] == ["a"]
     status, _ = send(url, "DELETE", "/v1/areas/x")
     assert status == 200
     del KEYS["x"]
-    status, error = send(url, "GET", "/v1/junctions/X")
+    status, error = send(url, "GET", "/v1/areas/x/junctions/X")
+    assert status == 404 and error["field"] == "area"
+    status, error = send(url, "GET", "/v1/areas/other/junctions/Y")
     assert status == 404 and error["field"] == "junction_id"
-    fresh(url, area="other")
     send(url, "DELETE", "/v1/areas/other")
     del KEYS["other"]
 

@@ -32,7 +32,7 @@ def url(tmp_path_factory):
 
 def state(url):
     """Everything a bad request must leave as it was."""
-    return send(url, "GET", "/v1/junctions/X")[1], send(url, "GET", "/healthz")[1]
+    return send(url, "GET", "/v1/areas/x/junctions/X")[1], send(url, "GET", "/healthz")[1]
 
 
 def batch(t=11.0, **vehicle_fields):
@@ -133,7 +133,6 @@ REGISTRATIONS = {
         422,
         "control.zone",
     ),
-    "junction of another area": (registration(area="y"), 409, "junctions.0"),
     "area exists": (registration(area="x", junction=junction(id="Y")), 409, "area"),
     "too many junctions": (
         {**registration(area="y"), "junctions": [junction(id=f"Y{k}") for k in range(2)]},
@@ -181,7 +180,7 @@ def test_bad_registration_is_refused_without_state_change(url, case):
 
 def test_other_bad_requests(url):
     before = state(url)
-    assert send(url, "GET", "/v1/junctions/nope")[1]["field"] == "junction_id"
+    assert send(url, "GET", "/v1/areas/x/junctions/nope")[1]["field"] == "junction_id"
     assert send(url, "GET", "/v1/nothing-here")[0] == 404
     assert send(url, "DELETE", "/v1/areas/nope")[0] == 404
     report = {"area": "x", "junction": "Q", "vehicle": "a", "time_s": 10.0}

@@ -17,6 +17,7 @@ from fastapi.responses import JSONResponse, Response
 from fastapi.security import APIKeyHeader, HTTPBearer
 from prometheus_client import CONTENT_TYPE_LATEST
 from starlette.exceptions import HTTPException
+from starlette.routing import Match
 
 from .. import __version__
 from .building import NetworkReader
@@ -70,10 +71,8 @@ def create_app(
     ``hosts``: the Host names it answers for (None: any)."""
     settings = settings or ServiceSettings()
     areas = Areas(settings, reader)
-    metrics = ServiceMetrics(
-        areas.tracked_vehicles, lambda: len(areas.owner), lambda: len(areas.failed())
-    )
-    areas.on_drop = metrics.forget_junctions
+    metrics = ServiceMetrics(areas.tracked_vehicles, areas.junctions, lambda: len(areas.failed()))
+    areas.on_drop = metrics.forget_area
     decisions = Decisions(settings.decision_workers, settings.decision_deadline_s)
 
     @contextlib.asynccontextmanager
@@ -103,9 +102,16 @@ def create_app(
         return problem(422, "invalid", _field(first["loc"]), first["msg"], messages)
 
     @app.exception_handler(HTTPException)
-    async def _http(_request, exc: HTTPException):
+    async def _http(request, exc: HTTPException):
         code = {405: "method-not-allowed", 404: "not-found"}.get(exc.status_code, "invalid")
-        return problem(exc.status_code, code, "path", str(exc.detail), headers=exc.headers)
+        headers = exc.headers
+        if exc.status_code == 405:  # every method of the path (Starlette names one route's)
+            methods = set()
+            for route in (*app.router.routes, *v1.routes):
+                if hasattr(route, "path") and route.matches(request.scope)[0] is not Match.NONE:
+                    methods |= getattr(route, "methods", None) or set()
+            headers = {"Allow": ", ".join(sorted(methods - {"HEAD"}))}
+        return problem(exc.status_code, code, "path", str(exc.detail), headers=headers)
 
     @app.exception_handler(Exception)
     async def _crash(request, exc: Exception):
@@ -121,7 +127,7 @@ def create_app(
             "version": __version__,
             "areas": len(areas.entries),
             "failed_areas": failed,
-            "junctions": len(areas.owner),
+            "junctions": areas.junctions(),
             "tracked_vehicles": areas.tracked_vehicles(),
         }
 
@@ -197,13 +203,16 @@ def create_app(
         areas.remove(area_id, key)
         return {"area": area_id, "removed": True}
 
-    @v1.get("/v1/junctions/{junction_id}")
+    @v1.get("/v1/areas/{area_id}/junctions/{junction_id}")
     async def junction(
-        junction_id: str = Path(description="A registered junction's id.", max_length=128),
+        area_id: str = AreaPath,
+        junction_id: str = Path(description="A junction of the area.", max_length=128),
         vehicle: Id | None = VehicleQuery,
     ) -> JSONResponse:
         """A junction's state, recent auctions and (``?vehicle=``) a vehicle's profile."""
-        area = areas.of_junction(junction_id)
+        area = areas.entry(area_id).area
+        if junction_id not in area.junctions:
+            raise ServiceError(404, "junction_id", f"no junction {junction_id!r} in {area_id!r}")
 
         def read() -> dict:
             state = area.junction_state(junction_id)
@@ -239,7 +248,7 @@ def create_app(
         if answer["status"] == "applied" and live is not None and live.area is area:
             metrics.observations.inc(len(batch.vehicles))
             for a in answer["auctions"]:
-                metrics.auctions.labels(a["junction"]).inc()
+                metrics.auctions.labels(area.id, a["junction"]).inc()
         return JSONResponse(answer)
 
     @v1.post("/v1/defections", responses={200: {"model": DefectionAnswer}})

@@ -21,7 +21,6 @@ CODES: dict[str, str] = {
     "forbidden": "The server may not read that file",
     "not-found": "No such resource",
     "area-exists": "An area of that id exists",
-    "junction-taken": "A junction of the registration belongs to another area",
     "time-order": "The batch is not later than the area's last one",
     "area-failed": "The area's controller failed; its owner may reset it",
     "method-not-allowed": "The resource does not accept that method",

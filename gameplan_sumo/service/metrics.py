@@ -35,7 +35,9 @@ class ServiceMetrics:
         self.errors = Counter(
             "gameplan_errors", "Requests answered with a 4xx or 5xx status", ["route"], registry=r
         )
-        self.auctions = Counter("gameplan_auctions", "Auctions held", ["junction"], registry=r)
+        self.auctions = Counter(
+            "gameplan_auctions", "Auctions held", ["area", "junction"], registry=r
+        )
         self.observations = Counter(
             "gameplan_observed_vehicles", "Vehicle states received", registry=r
         )
@@ -47,10 +49,10 @@ class ServiceMetrics:
             "gameplan_areas_failed", "Areas whose controller failed (until reset)", registry=r
         ).set_function(failed)
 
-    def forget_junctions(self, junction_ids: list[str]) -> None:
-        """Drop the labels of junctions no live area has (bounded label sets)."""
+    def forget_area(self, area_id: str, junction_ids: list[str]) -> None:
+        """Drop the labels of an area's junctions when it goes (bounded label sets)."""
         for jid in junction_ids:
-            self.auctions.remove(jid)
+            self.auctions.remove(area_id, jid)
 
     def record(self, route: str, status: int, seconds: float) -> None:
         self.requests.labels(route, str(status)).inc()

@@ -26,7 +26,7 @@ SPECIFIC: dict[tuple[str, str], tuple[int, ...]] = {
     ("delete", "/v1/areas/{area_id}"): (403, 404, 422),
     ("post", "/v1/observations"): (403, 404, 409),
     ("post", "/v1/defections"): (403, 404, 409),
-    ("get", "/v1/junctions/{junction_id}"): (404, 422),
+    ("get", "/v1/areas/{area_id}/junctions/{junction_id}"): (404, 422),
 }
 WHY = {
     401: "No valid bearer token (see WWW-Authenticate)",

@@ -1,6 +1,6 @@
-"""All areas of one service process: who owns each (the area key issued at creation), how
-long each lives without traffic (its lease), and which area owns each junction (ids are
-unique across the service, so one roadside client can never steer another's junction)."""
+"""All areas of one service process: who owns each (the area key issued at creation) and
+how long each lives without traffic (its lease). Junction ids are an area's own: two
+simulations of one network may each have an area over the same junction ids."""
 
 from __future__ import annotations
 
@@ -44,9 +44,8 @@ class Areas:
     ) -> None:
         self.settings, self.reader, self.clock = settings, reader, clock
         self.entries: dict[str, Owned] = {}
-        self.owner: dict[str, str] = {}  # junction id -> area id
-        #: Called with the junction ids of every area dropped (metric labels go with them).
-        self.on_drop: Callable[[list[str]], None] = lambda _ids: None
+        #: Called with the id and junction ids of every area dropped (its metric labels go).
+        self.on_drop: Callable[[str, list[str]], None] = lambda _area, _ids: None
 
     @property
     def areas(self) -> dict[str, Area]:
@@ -90,13 +89,7 @@ class Areas:
                 raise ServiceError(409, "area", f"{area.id!r} exists", "area-exists")
             self.check_owner(area.id, key)
         field = "junctions" if reg.junctions is not None else "junction_ids"
-        for k, jid in enumerate(area.junctions):
-            holder = self.owner.get(jid)
-            if holder is not None and holder != area.id:
-                raise ServiceError(
-                    409, f"{field}.{k}", f"junction {jid!r} is in area {holder!r}", "junction-taken"
-                )
-        kept = sum(1 for a in self.owner.values() if a != area.id)
+        kept = sum(len(e.area.junctions) for a, e in self.entries.items() if a != area.id)
         limit = self.settings.max_junctions
         if kept + len(area.junctions) > limit:
             raise ServiceError(
@@ -108,7 +101,6 @@ class Areas:
         key = key or secrets.token_urlsafe(24)
         self._drop(area.id)
         self.entries[area.id] = Owned(area, reg, _digest(key), self.clock() + self.lease_s)
-        self.owner.update(dict.fromkeys(area.junctions, area.id))
         return key
 
     @property
@@ -143,11 +135,7 @@ class Areas:
         entry = self.entries.pop(area_id, None)
         if entry is None:
             return
-        ids = list(entry.area.junctions)
-        for jid in ids:
-            if self.owner.get(jid) == area_id:
-                del self.owner[jid]
-        self.on_drop(ids)
+        self.on_drop(area_id, list(entry.area.junctions))
 
     def sweep(self) -> list[str]:
         """Drop the areas whose lease ended; their ids."""
@@ -159,12 +147,8 @@ class Areas:
             self._drop(area_id)
         return gone
 
-    def of_junction(self, jid: str) -> Area:
-        self.sweep()
-        try:
-            return self.entries[self.owner[jid]].area
-        except KeyError:
-            raise ServiceError(404, "junction_id", f"no junction {jid!r} is registered") from None
+    def junctions(self) -> int:
+        return sum(len(e.area.junctions) for e in self.entries.values())
 
     def tracked_vehicles(self) -> int:
         return sum(len(e.area.vehicles) for e in self.entries.values())

@@ -30,7 +30,7 @@ class ServiceSettings(BaseModel):
     max_junctions: int = Field(256, ge=1, le=MAX_JUNCTIONS_CAP)
     #: A vehicle that has not been reported for this long is forgotten [s].
     vehicle_expiry_s: float = Field(5.0, gt=0, le=3600)
-    #: Auctions kept per junction for ``GET /v1/junctions/{id}``.
+    #: Auctions kept per junction for ``GET /v1/areas/{area}/junctions/{id}``.
     recent_auctions: int = Field(20, ge=0, le=1000)
     #: Folders from which ``net_file`` registrations may read (empty: the server's cwd).
     net_dirs: tuple[str, ...] = ()

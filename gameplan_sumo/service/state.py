@@ -40,7 +40,7 @@ log = logging.getLogger("gameplan_sumo.service")
 
 class RecordingProfile:
     """Wraps a behaviour profile: scores only the vehicles the bidder asks for (``rows``)
-    and keeps each tracked vehicle's latest score (for ``GET /v1/junctions/{id}``)."""
+    and keeps each tracked vehicle's latest score (for ``GET /v1/areas/{area}/junctions/{id}``)."""
 
     def __init__(self, inner) -> None:
         self.inner, self.name = inner, inner.name
