@@ -89,12 +89,12 @@ def send(url, method, path, body=None, raw=None, token=None, key=None):
     return call(url, method, path, body, raw, token, key)[:2]
 
 
-def fresh(url, area="x", **extra):
+def fresh(url, area="x", token=None, **extra):
     """Create ``area`` anew (deleting this module's earlier one); the creation's answer."""
     if area in KEYS:
-        send(url, "DELETE", f"/v1/areas/{area}")
+        send(url, "DELETE", f"/v1/areas/{area}", token=token)
         del KEYS[area]
-    status, answer = send(url, "POST", "/v1/areas", registration(area=area, **extra))
+    status, answer = send(url, "POST", "/v1/areas", registration(area=area, **extra), token=token)
     assert status == 201, answer
     KEYS[area] = answer["key"]
     return answer

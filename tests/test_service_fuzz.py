@@ -1,47 +1,98 @@
 """Property-based fuzzing of the decision service from the OpenAPI document it serves
-(schemathesis, schema-valid and schema-violating cases): no input may get a 5xx answer.
+(schemathesis, schema-valid and schema-violating cases, every built-in check): no input
+may get a 5xx answer, and answers match the document (statuses, content types, headers,
+bodies).
 
-Bounded: a few dozen examples per operation and mode against one real server process,
-with a registered area so that observations reach the controller, not only the validator."""
+Bounded: a few dozen examples per operation and mode against one real server process.
+Cases are pointed at registered areas with their keys: observations and defections at
+area ``x`` (positive observations get an increasing ``time_s`` and unique vehicle ids, so
+that they reach the controller and are accepted); replacing, resetting and deleting at a
+scratch area made again whenever a case deleted it."""
 
 from __future__ import annotations
+
+import itertools
 
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from schemathesis import GenerationMode
-from schemathesis.checks import not_a_server_error
+from schemathesis.checks import positive_data_acceptance
 
 from gameplan_sumo.service.app import create_app
 from gameplan_sumo.service.process import service_process
 from gameplan_sumo.service.schema import ObservationAnswer
 
-from .test_service import registration, send
+from .test_service import KEYS, fresh, send
 
 EXAMPLES = 25
+#: Fewer for replacing: the same Registration schema as creating, and slow to generate.
+FEWER = {"PUT": 6}
 #: (method, path, mode): negative cases only where there is an input to get wrong.
 CASES = [
     (method.upper(), path, mode)
-    for path, methods in create_app().openapi()["paths"].items()
+    for path, methods in create_app(token="x" * 16).openapi()["paths"].items()
     for method, spec in methods.items()
     for mode in GenerationMode
     if mode is GenerationMode.POSITIVE
     or spec.get("requestBody")
     or any(p["in"] != "path" for p in spec.get("parameters", ()))
 ]
+#: Operations whose schema-valid requests may still be refused: a registration's cross-field
+#: rules (``net_file`` or ``junctions``, links naming its lanes, ...) are no JSON Schema.
+SEMANTIC = {("POST", "/v1/areas"), ("PUT", "/v1/areas/{area_id}")}
+CLOCK = itertools.count(1)
+#: (method, path) -> [cases sent, answered 2xx] for positive cases.
+ACCEPTED: dict[tuple[str, str], list[int]] = {}
+
+
+TOKEN = "fuzz-token-0123456789abcdef"
 
 
 @pytest.fixture(scope="module")
-def service_url():
-    with service_process() as url:
-        assert send(url, "POST", "/v1/junctions", registration())[0] == 201
+def service_url(tmp_path_factory):
+    token_file = tmp_path_factory.mktemp("svc-fuzz") / "token"
+    token_file.write_text(TOKEN)
+    token_file.chmod(0o600)
+    with service_process("--token-file", str(token_file)) as url:
+        fresh(url, token=TOKEN)
+        fresh(url, area="scratch", token=TOKEN)
         yield url
 
 
 @pytest.fixture(scope="module")
 def served_schema(service_url):
-    return schemathesis.openapi.from_url(f"{service_url}/openapi.json")
+    status, doc = send(service_url, "GET", "/openapi.json", token=TOKEN)
+    assert status == 200
+    return schemathesis.openapi.from_dict(doc)
+
+
+def aim(case, service_url, method, path, mode) -> dict[str, str]:
+    """Point the case at a registered area; the headers with its key and the token."""
+    scratch = path.startswith("/v1/areas/{area_id}") and method in ("PUT", "POST", "DELETE")
+    area = "scratch" if scratch else "x"
+    if scratch and send(service_url, "GET", "/v1/areas/scratch", token=TOKEN)[0] == 404:
+        fresh(service_url, area="scratch", token=TOKEN)
+    if mode is GenerationMode.POSITIVE and case.path_parameters:
+        if "area_id" in case.path_parameters:
+            case.path_parameters["area_id"] = area
+        if "junction_id" in case.path_parameters:
+            case.path_parameters["junction_id"] = "X"
+    auth = {"X-Area-Key": KEYS[area], "Authorization": f"Bearer {TOKEN}"}
+    body = case.body if isinstance(case.body, dict) else None
+    if body is not None and mode is GenerationMode.POSITIVE:
+        if path in ("/v1/observations", "/v1/defections"):
+            body["area"] = area
+        if path == "/v1/observations":
+            body["time_s"] = float(next(CLOCK))
+            seen = set()
+            body["vehicles"] = [
+                v for v in body.get("vehicles", []) if not (v["id"] in seen or seen.add(v["id"]))
+            ][:50]
+        if method == "PUT":
+            body.pop("area", None)
+    return auth
 
 
 @pytest.mark.parametrize("method,path,mode", CASES, ids=lambda x: getattr(x, "value", x))
@@ -50,15 +101,28 @@ def test_no_input_gets_a_server_error(served_schema, service_url, method, path, 
 
     @given(case=operation.as_strategy(generation_mode=mode))
     @settings(
-        max_examples=EXAMPLES,
+        max_examples=FEWER.get(method, EXAMPLES),
         deadline=None,
         database=None,
         suppress_health_check=list(HealthCheck),
     )
     def fuzz(case):
-        case.call_and_validate(base_url=service_url, checks=[not_a_server_error])
+        auth = aim(case, service_url, method, path, mode)
+        excluded = [positive_data_acceptance] if (method, path) in SEMANTIC else []
+        response = case.call_and_validate(
+            base_url=service_url, headers=auth, excluded_checks=excluded
+        )
+        if mode is GenerationMode.POSITIVE:
+            tally = ACCEPTED.setdefault((method, path), [0, 0])
+            tally[0] += 1
+            tally[1] += response.status_code < 300
 
     fuzz()
+
+
+def test_positive_observations_reached_the_controller():
+    sent, accepted = ACCEPTED.get(("POST", "/v1/observations"), [0, 0])
+    assert sent >= 10 and accepted >= 0.8 * sent, (sent, accepted)
 
 
 LANES = ["N2X_0", "W2X_0", ":X_0_0", ":X_1_0", "elsewhere_0"]
@@ -90,19 +154,16 @@ batches = st.lists(
 def test_valid_traffic_always_gets_a_documented_answer(service_url, steps, strategy):
     """Any sequence of schema-valid batches reaches the controller and gets an answer of
     the documented shape (no 5xx, whatever the vehicles do)."""
-    assert (
-        send(service_url, "POST", "/v1/junctions", registration(replace=True, strategy=strategy))[0]
-        == 201
-    )
+    fresh(service_url, token=TOKEN, strategy=strategy)
     t = 0.0
     for vehicles, complete, dt in steps:
         t += dt
         body = {"area": "x", "time_s": t, "complete": complete, "vehicles": vehicles}
-        status, answer = send(service_url, "POST", "/v1/observations", body)
+        status, answer = send(service_url, "POST", "/v1/observations", body, token=TOKEN)
         assert status == 200, answer
         ObservationAnswer.model_validate(answer)
 
 
 def test_the_service_still_answers_after_fuzzing(service_url):
-    status, health = send(service_url, "GET", "/healthz")
+    status, health = send(service_url, "GET", "/healthz", token=TOKEN)
     assert status == 200 and health["status"] == "ok"

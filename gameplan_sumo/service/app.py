@@ -88,7 +88,7 @@ def create_app(
     )
     app.state.areas, app.state.metrics, app.state.decisions = areas, metrics, decisions
     app.add_middleware(Guard, settings=settings, metrics=metrics, token=token, hosts=hosts)
-    app.openapi = lambda: document(app)  # type: ignore[method-assign]
+    app.openapi = lambda: document(app, token is not None)  # type: ignore[method-assign]
 
     @app.exception_handler(ServiceError)
     async def _service_error(_request, exc: ServiceError):
@@ -103,6 +103,8 @@ def create_app(
 
     @app.exception_handler(HTTPException)
     async def _http(request, exc: HTTPException):
+        if exc.status_code == 400:  # FastAPI's "error parsing the body" (not UTF-8, …)
+            return problem(422, "invalid", "body", "not a JSON document")
         code = {405: "method-not-allowed", 404: "not-found"}.get(exc.status_code, "invalid")
         headers = exc.headers
         if exc.status_code == 405:  # every method of the path (Starlette names one route's)

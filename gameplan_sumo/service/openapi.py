@@ -50,8 +50,9 @@ def _problem(status: int) -> dict:
     }
 
 
-def document(app: FastAPI) -> dict:
-    """The OpenAPI document (built once)."""
+def document(app: FastAPI, bearer_required: bool) -> dict:
+    """The OpenAPI document (built once); ``bearer_required``: the server has a token (else
+    no operation asks for one)."""
     if app.openapi_schema:
         return app.openapi_schema
     doc = get_openapi(
@@ -65,7 +66,9 @@ def document(app: FastAPI) -> dict:
     for path, operations in doc["paths"].items():
         for method, op in operations.items():
             codes = set(COMMON) | set(SPECIFIC.get((method, path), ()))
-            if op.get("security") is not None or path != "/healthz":
+            if not bearer_required:
+                op["security"] = [s for s in op.get("security", []) if "HTTPBearer" not in s]
+            elif path != "/healthz":
                 codes |= set(AUTHED)
             if "requestBody" in op:
                 codes |= set(WITH_BODY)

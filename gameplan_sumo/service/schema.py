@@ -10,13 +10,22 @@ from __future__ import annotations
 import dataclasses
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints, create_model
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints, create_model
 
 from ..behavior import BehaviorConfig
 from ..control import ControlConfig
 from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
 
 STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+
+def _whole(value: object) -> object:
+    """A float with no fraction counts as an integer (as JSON Schema has it): 3.0 -> 3."""
+    return int(value) if isinstance(value, float) and value.is_integer() else value
+
+
+#: An integer; ``3.0`` is one too (JSON Schema's ``integer``), ``"3"`` is not.
+Int = Annotated[int, BeforeValidator(_whole)]
 
 #: An id as SUMO writes them: 1-128 printable characters.
 Id = Annotated[str, StringConstraints(min_length=1, max_length=128, pattern=r"^[^\x00-\x1f]+$")]
@@ -59,8 +68,10 @@ def _settings_model(config_class: type, doc: str) -> type[BaseModel]:
         limits = RANGES.get(f.name, {"ge": -1e9, "le": 1e9})
         if isinstance(default, bool):
             kind: object = bool
-        elif isinstance(default, int | float):
-            kind = Annotated[type(default), Field(**limits)]
+        elif isinstance(default, int):
+            kind = Annotated[int, Field(**limits), BeforeValidator(_whole)]
+        elif isinstance(default, float):
+            kind = Annotated[float, Field(**limits)]
         elif isinstance(default, str):
             kind = Id
         elif isinstance(default, dict):
@@ -128,7 +139,7 @@ class PathLaneSpec(BaseModel):
 
     model_config = STRICT
     lane: Id
-    link: int = Field(ge=0, le=100_000)
+    link: Int = Field(ge=0, le=100_000)
     #: Distance of its start from the start of the path [m].
     offset_m: float = Field(ge=0, le=100_000)
 
@@ -137,8 +148,8 @@ class CrossingSpec(BaseModel):
     """Two crossing movements: ``a``'s path crosses ``b``'s ``at_m`` from its start."""
 
     model_config = STRICT
-    a: int = Field(ge=0, le=100_000)
-    b: int = Field(ge=0, le=100_000)
+    a: Int = Field(ge=0, le=100_000)
+    b: Int = Field(ge=0, le=100_000)
     at_m: float = Field(ge=0, le=100_000)
 
 
@@ -146,7 +157,7 @@ class LinkSpec(BaseModel):
     """One movement (SUMO link) from an incoming lane onto an outgoing edge."""
 
     model_config = STRICT
-    index: int = Field(ge=0, le=100_000)
+    index: Int = Field(ge=0, le=100_000)
     from_lane: LaneId
     to_edge: Id
     to_lane: OptionalId = ""
@@ -166,7 +177,7 @@ class JunctionSpec(BaseModel):
     outgoing_edges: list[Id] = Field(default=[], max_length=256)
     links: list[LinkSpec] = Field(default=[], max_length=4096)
     #: Link index pairs that cross or merge (either order; stored both ways).
-    conflicts: list[Annotated[list[int], Field(min_length=2, max_length=2)]] = Field(
+    conflicts: list[Annotated[list[Int], Field(min_length=2, max_length=2)]] = Field(
         default=[], max_length=100_000
     )
     feeders: list[FeederSpec] = Field(default=[], max_length=1024)
@@ -189,7 +200,7 @@ class Registration(BaseModel):
     area: Id | None = None
     strategy: Id = "gameplan"
     #: The scenario seed: the controller draws from its ``control`` stream.
-    seed: int = Field(1, ge=0, le=2**63 - 1)
+    seed: Int = Field(1, ge=0, le=2**63 - 1)
     #: Interval between observations [s] (the profiles' time step).
     step_length_s: float = Field(0.5, ge=0.05, le=10)
     concurrent: bool = True
@@ -248,7 +259,7 @@ class DefectionReport(BaseModel):
     junction: Id
     vehicle: Id
     #: Its movement (link index), if known.
-    link: int | None = Field(None, ge=0, le=100_000)
+    link: Annotated[int, Field(ge=0, le=100_000), BeforeValidator(_whole)] | None = None
     time_s: float = Field(ge=0, le=1e9)
 
 
