@@ -1,0 +1,118 @@
+"""Tracked state stays bounded: 20,000 observation batches of an area (``gameplan``, the
+explicit crossing) with vehicles coming, being held, released, crossing and leaving (and a
+few vanishing while held, as teleported ones do) leave no more state behind than the
+traffic of any moment needs. In process, no server: the area is the service's own."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gameplan_sumo.service.registry import Areas
+from gameplan_sumo.service.schema import ObservationBatch, Registration, VehicleObservation
+from gameplan_sumo.service.settings import ServiceSettings
+
+from .test_service import registration
+
+STEP_S = 0.5
+ROUTES = {"N2X_0": (":X_0_0", "X2S_0", "X2S"), "W2X_0": (":X_1_0", "X2E_0", "X2E")}
+
+
+def state_size(root, limit: int = 6) -> int:
+    """Elements held in the containers (and arrays) reachable from ``root``'s attributes."""
+    seen, total, frontier = set(), 0, [(root, 0)]
+    while frontier:
+        obj, depth = frontier.pop()
+        if id(obj) in seen or depth > limit or isinstance(obj, str | bytes | int | float | type):
+            continue
+        seen.add(id(obj))
+        if isinstance(obj, np.ndarray):
+            total += obj.size
+            continue
+        if isinstance(obj, dict):
+            total += len(obj)
+            items = [*obj.keys(), *obj.values()]
+        elif isinstance(obj, list | tuple | set | frozenset) or hasattr(obj, "maxlen"):
+            total += len(obj)
+            items = list(obj)
+        elif hasattr(obj, "__dict__") and not callable(obj):
+            items = list(vars(obj).values())
+        else:
+            continue
+        frontier += [(x, depth + 1) for x in items]
+    return total
+
+
+class Traffic:
+    """Vehicles driving onto the crossing, stopping where held, crossing when let go."""
+
+    def __init__(self) -> None:
+        self.cars: dict[str, list] = {}  # id -> [lane, pos, stage, held]
+        self.serial = 0
+
+    def step(self, k: int, commands: list[dict]) -> list[VehicleObservation]:
+        for c in commands:
+            if c["vehicle"] in self.cars and c["kind"] in ("hold", "release"):
+                self.cars[c["vehicle"]][3] = c["kind"] == "hold"
+        if k % 3 == 0:  # a new vehicle every 1.5 s, on the approaches in turn
+            self.serial += 1
+            self.cars[f"v{self.serial}"] = [list(ROUTES)[self.serial % 2], 0.0, 0, False]
+        out, room = [], {}  # room: lane -> where the vehicle ahead stands [m]
+        for vid, car in sorted(self.cars.items(), key=lambda kv: (kv[1][2], -kv[1][1])):
+            lane, pos, stage, held = car
+            if held and stage == 0 and self.serial % 97 == 0:
+                del self.cars[vid]  # vanished while held (teleported, removed)
+                continue
+            pos += 6.0
+            if stage == 0:
+                pos = min(pos, room.get(lane, 98.5 if held else 1e9) - 7.0 * (lane in room))
+                room[lane] = pos
+            if pos >= (100.0 if stage == 0 else 10.0):
+                stage, pos = stage + 1, 0.0
+            if stage == 3:
+                del self.cars[vid]  # left the network
+                continue
+            car[1], car[2] = pos, stage
+            on = lane if stage == 0 else ROUTES[lane][stage - 1]
+            nxt = ROUTES[lane][2] if stage == 0 else ""
+            x, y = (pos + 300.0 * stage, 0.0) if lane[0] == "W" else (0.0, pos + 300.0 * stage)
+            out.append(
+                VehicleObservation.model_construct(
+                    id=vid,
+                    x_m=x,
+                    y_m=y,
+                    speed_m_s=12.0,
+                    heading_deg=90.0,
+                    lane=on,
+                    lane_pos_m=pos,
+                    next_edge=nxt,
+                    after_next_edge="",
+                    length_m=5.0,
+                )  # fmt: skip
+            )
+        return out
+
+
+def test_tracked_state_is_bounded_over_20k_batches():
+    areas = Areas(ServiceSettings())
+    # a small neighbour radius keeps the profile's closeness step cheap (its state is the
+    # same whatever the radius: one window row per vehicle)
+    reg = Registration.model_validate(
+        registration(area="b", strategy="gameplan", behavior={"radius_m": 1.0})
+    )
+    area = areas.build(reg, "b")
+    traffic, commands, sizes, most_present = Traffic(), [], {}, 0
+    for k in range(20_000):
+        vehicles = traffic.step(k, commands)
+        batch = ObservationBatch.model_construct(
+            area="b", time_s=k * STEP_S, complete=True, left=[], vehicles=vehicles
+        )
+        answer = area.observe(batch, str(k))
+        commands = answer["commands"]
+        most_present = max(most_present, len(vehicles))
+        if k + 1 in (2_000, 20_000):
+            sizes[k + 1] = state_size(area)
+    assert traffic.serial > 6_000 and most_present < 40  # many came and went
+    held = [h for h in area.controller._hold_of if h not in traffic.cars]
+    assert held == [] and len(area.controller._hold_of) <= most_present
+    assert len(area.profile.latest) <= most_present
+    assert sizes[20_000] <= sizes[2_000] * 1.05 + 50, sizes
