@@ -194,5 +194,7 @@ def test_errors_name_allowed_methods_and_problem_types(served):
     schemes = doc["components"]["securitySchemes"]
     assert {s["type"] for s in schemes.values()} == {"http", "apiKey"}
     observe = doc["paths"]["/v1/observations"]["post"]["responses"]
-    assert {"401", "403", "404", "409", "413", "422", "503"} <= set(observe)
+    assert {"403", "404", "409", "413", "422", "503"} <= set(observe)
+    assert "401" not in observe  # this server has no token
+    assert doc["components"]["schemas"]["VehicleObservation"]["properties"]["x_m"]
     assert "application/problem+json" in observe["409"]["content"]

@@ -9,10 +9,15 @@ the stop line is replaced by a new one, so auctions keep happening):
 1. paced at ``--rate`` requests/s (default 200) for ``--requests`` batches, ``--repeats``
    times: p50/p99 latency [ms] per repeat and their medians;
 2. unpaced: sustained requests/s and vehicle observations/s;
-3. the same batches decided by the same controller in this process (no HTTP): p50/p99 [ms].
+3. the same batches decided by the same controller in this process (no HTTP): p50/p99 [ms];
+4. heavy neighbour: a second area (the same junction model) posts batches of
+   ``--heavy-vehicles`` (2,000) vehicles back to back from another thread, a dense city
+   (rows of vehicles 8 m apart, rows 20 m apart, all moving) around the crossing, while the
+   small area is paced as in 1: the small area's p99 [ms] and the heavy batches' times.
 
-Bounded: every phase stops after ``--requests`` batches or ``--max-s`` seconds. The last
-line is ``p99_ms=<float>`` (the median p99 of the paced repeats).
+Bounded: every phase stops after ``--requests`` batches or ``--max-s`` seconds. Prints
+``p99_ms=<float>`` (the median p99 of the paced repeats), ``batch2000_ms=<float>`` (median
+time to answer one heavy batch, as its client sees it) and last ``neighbour_p99_ms=<float>``.
 
     python tools/bench_service.py [--rate 200] [--requests 2000] [--repeats 3]
 """
@@ -20,6 +25,8 @@ line is ``p99_ms=<float>`` (the median p99 of the paced repeats).
 from __future__ import annotations
 
 import argparse
+import json
+import multiprocessing
 import statistics
 import time
 
@@ -29,8 +36,9 @@ from gameplan_sumo.behavior import BehaviorConfig, context_for
 from gameplan_sumo.control import ControlConfig, StrategyContext, strategy_factory
 from gameplan_sumo.model.seeds import SeedPlan
 from gameplan_sumo.model.snapshot import Snapshot
-from gameplan_sumo.service.client import ServiceClient, registration_for
+from gameplan_sumo.service.client import ServiceClient
 from gameplan_sumo.service.process import service_process
+from gameplan_sumo.service.remote import registration_for
 from gameplan_sumo.service.wire import snapshot_to_vehicles
 from gameplan_sumo.sumo.netread import load_network_model
 from gameplan_sumo.sumo.networks import build_network
@@ -87,9 +95,32 @@ def percentiles(samples_s: list[float]) -> tuple[float, float]:
     return float(np.percentile(ms, 50)), float(np.percentile(ms, 99))
 
 
-def post_all(client: ServiceClient, area: str, snaps, rate: float | None, max_s: float):
-    """Post every snapshot (at ``rate`` per second, or as fast as answered); latencies [s]."""
-    latencies, started = [], time.perf_counter()
+def city(snap: Snapshot, step: int, vehicles: int) -> list[dict]:
+    """``snap``'s vehicles and a dense city of others up to ``vehicles`` (rows of vehicles
+    8 m apart, rows 20 m apart, all moving 2.5 m per step), as observation records."""
+    records = snapshot_to_vehicles(snap)
+    for k in range(vehicles - len(records)):
+        row, col = divmod(k, 50)
+        x = -200.0 + 8.0 * col + (2.5 * step) % 8.0
+        records.append(
+            {
+                "id": f"city{k}",
+                "x_m": x,
+                "y_m": -400.0 + 20.0 * row,
+                "speed_m_s": 5.0,
+                "heading_deg": 90.0,
+                "lane": f"street{row}_0",
+                "lane_pos_m": x + 200.0,
+                "next_edge": "",
+            }
+        )
+    return records
+
+
+def post_all(client: ServiceClient, area: str, key: str, snaps, rate: float | None, max_s: float):
+    """Post every snapshot (at ``rate`` per second, or as fast as answered); latencies [s]
+    and the server's decision times [ms]."""
+    latencies, decide_ms, started = [], [], time.perf_counter()
     for k, snap in enumerate(snaps):
         if rate:
             wait = started + k / rate - time.perf_counter()
@@ -98,15 +129,62 @@ def post_all(client: ServiceClient, area: str, snaps, rate: float | None, max_s:
         body = {"area": area, "time_s": snap.time_s, "complete": True}
         body["vehicles"] = snapshot_to_vehicles(snap)
         t0 = time.perf_counter()
-        client.post("/v1/observations", body)
+        answer = client.post("/v1/observations", body, key=key)
         latencies.append(time.perf_counter() - t0)
+        decide_ms.append(answer["decide_ms"])
         if time.perf_counter() - started > max_s:
             break
-    return latencies, time.perf_counter() - started
+    return latencies, time.perf_counter() - started, decide_ms
 
 
-def register(client: ServiceClient, context: StrategyContext) -> str:
-    return client.post("/v1/junctions", registration_for("gameplan", context, 1, "bench"))["area"]
+def register(client: ServiceClient, context: StrategyContext) -> tuple[str, str]:
+    """A new area for the crossing (server-issued id); (its id, its key)."""
+    registration = registration_for("gameplan", context, 1, "")
+    del registration["area"]
+    answer = client.post("/v1/areas", registration)
+    return answer["area"], answer["key"]
+
+
+def flood(url: str, area: str, key: str, bodies: list[bytes], max_s: float, out) -> None:
+    """Post the heavy area's batches back to back (in a process of its own, so that its
+    client's work does not slow the small area's client); latencies [s] and decision
+    times [ms] go to ``out``."""
+    client = ServiceClient(url)
+    latencies, decide_ms, started, k = [], [], time.perf_counter(), 0
+    while time.perf_counter() - started < max_s:
+        head = json.dumps({"area": area, "time_s": k * STEP_S, "complete": True})
+        body = head[:-1].encode() + b', "vehicles": ' + bodies[k % len(bodies)] + b"}"
+        t0 = time.perf_counter()
+        status, answer, _ = client.call_raw("POST", "/v1/observations", body, key)
+        latencies.append(time.perf_counter() - t0)
+        if status != 200:
+            raise RuntimeError(f"heavy batch refused: {status} {answer}")
+        decide_ms.append(answer["decide_ms"])
+        k += 1
+    client.close()
+    out.put((latencies, decide_ms))
+
+
+def heavy_neighbour(url: str, snaps, args) -> tuple[list[float], list[float], list[float]]:
+    """The small area paced while a heavy one posts back to back: (small latencies [s],
+    heavy latencies [s], heavy decision times [ms])."""
+    client = ServiceClient(url)
+    heavy_area, heavy_key = register(client, make_context())
+    small_area, small_key = register(client, make_context())
+    # 32 steps of the city, encoded once (vehicles move on; a step's ids and lanes repeat)
+    bodies = [json.dumps(city(snaps[k], k, args.heavy_vehicles)).encode() for k in range(32)]
+    out = multiprocessing.get_context("spawn").Queue()
+    duration_s = args.requests / args.rate + 2.0
+    proc = multiprocessing.get_context("spawn").Process(
+        target=flood, args=(url, heavy_area, heavy_key, bodies, duration_s, out)
+    )
+    proc.start()
+    time.sleep(1.5)  # the heavy area is under way
+    small, _, _ = post_all(client, small_area, small_key, snaps, args.rate, args.max_s)
+    heavy, heavy_decide = out.get(timeout=args.max_s + 60)
+    proc.join()
+    client.close()
+    return small, heavy, heavy_decide
 
 
 def main() -> None:
@@ -115,6 +193,7 @@ def main() -> None:
     parser.add_argument("--requests", type=int, default=2000, help="batches per phase")
     parser.add_argument("--repeats", type=int, default=3, help="paced repeats")
     parser.add_argument("--max-s", type=float, default=30.0, help="time limit per phase [s]")
+    parser.add_argument("--heavy-vehicles", type=int, default=2000, help="heavy area's batch")
     args = parser.parse_args()
     snaps = traffic(make_context(), args.requests)
 
@@ -129,12 +208,13 @@ def main() -> None:
     with service_process() as url:
         client = ServiceClient(url)
         for _ in range(args.repeats):
-            area = register(client, make_context())
-            latencies, elapsed = post_all(client, area, snaps, args.rate, args.max_s)
+            area, key = register(client, make_context())
+            latencies, elapsed, _ = post_all(client, area, key, snaps, args.rate, args.max_s)
             paced.append((*percentiles(latencies), len(latencies) / elapsed))
-        area = register(client, make_context())
-        latencies, elapsed = post_all(client, area, snaps, None, args.max_s)
+        area, key = register(client, make_context())
+        latencies, elapsed, _ = post_all(client, area, key, snaps, None, args.max_s)
         client.close()
+        small, heavy, heavy_decide = heavy_neighbour(url, snaps, args)
     flat_p50, flat_p99 = percentiles(latencies)
     flat_rate = len(latencies) / elapsed
 
@@ -153,7 +233,16 @@ def main() -> None:
         f"  ({len(controller.events.auctions)} auctions in {len(snaps)} batches)"
     )
     print(f"service overhead at p50: {med[0] - in_p50:.3f} ms")
+    n_p50, n_p99 = percentiles(small)
+    h_p50, h_p99 = percentiles(heavy)
+    print(
+        f"heavy neighbour: {len(heavy)} batches of {args.heavy_vehicles} vehicles, answered in"
+        f" p50 {h_p50:.1f} ms p99 {h_p99:.1f} ms (decide() p50 "
+        f"{statistics.median(heavy_decide):.1f} ms); small area p50 {n_p50:.3f} ms"
+    )
     print(f"p99_ms={med[1]:.3f}")
+    print(f"batch2000_ms={h_p50:.3f}")
+    print(f"neighbour_p99_ms={n_p99:.3f}")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import contextlib
 import hashlib
 import logging
 
-from fastapi import APIRouter, FastAPI, Path, Query, Security
+from fastapi import APIRouter, FastAPI, Path, Query, Request, Security
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
 from fastapi.security import APIKeyHeader, HTTPBearer
@@ -25,7 +25,8 @@ from .decisions import Decisions
 from .errors import ServiceError, problem
 from .guard import Guard
 from .metrics import ServiceMetrics
-from .openapi import document
+from .openapi import document, request_body
+from .parsing import parse_batch
 from .registry import Areas
 from .schema import (
     AreaList,
@@ -226,24 +227,21 @@ def create_app(
 
         return JSONResponse(await decisions.read(area, read))
 
-    @v1.post("/v1/observations", responses={200: {"model": ObservationAnswer}})
-    async def observe(
-        batch: ObservationBatch, key: str | None = Security(area_key)
-    ) -> JSONResponse:
+    @v1.post(
+        "/v1/observations",
+        responses={200: {"model": ObservationAnswer}},
+        openapi_extra=request_body(ObservationBatch),
+    )
+    async def observe(request: Request, key: str | None = Security(area_key)) -> JSONResponse:
         """One timestamped batch of vehicle states -> turn orders, hold/go, commands."""
+        body = await request.body()  # parsed off the event loop; a repeat is the same bytes
+        loop = asyncio.get_running_loop()
         limit = settings.max_vehicles_per_batch
-        if len(batch.vehicles) > limit:
-            raise ServiceError(
-                413,
-                "vehicles",
-                f"{len(batch.vehicles)} vehicles (limit {limit})",
-                "batch-too-large",
-            )
+        batch = await loop.run_in_executor(decisions.readers, parse_batch, body, limit)
         area = areas.owned(batch.area, key)
 
         def decide() -> dict:
-            digest = hashlib.blake2b(batch.model_dump_json().encode(), digest_size=16)
-            return area.observe(batch, digest.hexdigest())
+            return area.observe(batch, hashlib.blake2b(body, digest_size=16).hexdigest())
 
         answer = await decisions.run(area, decide)
         live = areas.entries.get(area.id)

@@ -80,6 +80,12 @@ class ServiceClient:
     ) -> tuple[int, dict, dict[str, str]]:
         """(status, decoded JSON, headers); ServiceUnreachable if no whole answer came."""
         data = json.dumps(body).encode() if body is not None else None
+        return self.call_raw(method, path, data, key)
+
+    def call_raw(
+        self, method: str, path: str, data: bytes | None, key: str | None = None
+    ) -> tuple[int, dict, dict[str, str]]:
+        """:meth:`call` with the body already encoded."""
         headers = {**self.headers, "X-Area-Key": key} if key else self.headers
         for attempt in (0, 1):
             conn = self._connection()

@@ -22,6 +22,8 @@ class Decisions:
 
     def __init__(self, workers: int, deadline_s: float) -> None:
         self.pool = ThreadPoolExecutor(workers, thread_name_prefix="gameplan-decide")
+        #: Threads that read request bodies (apart, so reading never waits for deciding).
+        self.readers = ThreadPoolExecutor(workers, thread_name_prefix="gameplan-read")
         self.deadline_s = deadline_s
 
     def _busy(self, area: Area) -> ServiceError:
@@ -67,3 +69,4 @@ class Decisions:
 
     def close(self) -> None:
         self.pool.shutdown(wait=False, cancel_futures=True)
+        self.readers.shutdown(wait=False, cancel_futures=True)

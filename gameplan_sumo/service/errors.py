@@ -54,17 +54,19 @@ class ServiceError(Exception):
         message: str,
         code: str | None = None,
         headers: dict[str, str] | None = None,
+        more: list[str] | None = None,
     ) -> None:
         super().__init__(f"{field}: {message}")
+        self.more = more or []
         self.status, self.field, self.message = status, field, message
         self.code = code or _DEFAULT_CODE.get(status, "invalid")
         if self.code not in CODES:  # pragma: no cover - a new code needs a title
             raise ValueError(f"unknown error code {self.code!r}")
         self.headers = headers or {}
 
-    def response(self, errors: list[str] | None = None) -> JSONResponse:
+    def response(self) -> JSONResponse:
         return problem(
-            self.status, self.code, self.field, self.message, errors, headers=self.headers
+            self.status, self.code, self.field, self.message, self.more, headers=self.headers
         )
 
 

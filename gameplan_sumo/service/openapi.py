@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
+from pydantic import BaseModel
 
 from .errors import CODES, PROBLEM_JSON
 from .schema import Problem
@@ -43,6 +44,17 @@ WHY = {
 }
 
 
+#: Models of request bodies read by the handler itself (``request_body``), for components.
+BODIES: dict[str, type[BaseModel]] = {}
+
+
+def request_body(model: type[BaseModel]) -> dict:
+    """``openapi_extra`` for a handler that reads its own body: it is a ``model``."""
+    BODIES[model.__name__] = model
+    ref = {"$ref": f"#/components/schemas/{model.__name__}"}
+    return {"requestBody": {"required": True, "content": {"application/json": {"schema": ref}}}}
+
+
 def _problem(status: int) -> dict:
     return {
         "description": WHY[status],
@@ -59,7 +71,11 @@ def document(app: FastAPI, bearer_required: bool) -> dict:
         title=app.title, version=app.version, description=app.description, routes=app.routes
     )
     schemas = doc.setdefault("components", {}).setdefault("schemas", {})
-    schemas["Problem"] = Problem.model_json_schema(ref_template="#/components/schemas/{model}")
+    template = "#/components/schemas/{model}"
+    for name, model in {"Problem": Problem, **BODIES}.items():
+        schema = model.model_json_schema(ref_template=template)
+        schemas.update(schema.pop("$defs", {}))
+        schemas[name] = schema
     schemas["Problem"]["description"] += " Codes: " + ", ".join(sorted(CODES)) + "."
     for name in ("HTTPValidationError", "ValidationError"):
         schemas.pop(name, None)

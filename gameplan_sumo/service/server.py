@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ipaddress
 import stat
+import sys
 from pathlib import Path
 
 from ..model.errors import ScenarioError
@@ -15,6 +16,8 @@ from .transport import TlsFiles, timed_protocol
 LOOPBACK_NAMES = ("localhost",)
 #: Keep idle client connections open this long [s] (a simulation may pause between steps).
 KEEP_ALIVE_S = 120
+#: How often a running thread hands over the interpreter [s] (Python's default: 0.005).
+SWITCH_INTERVAL_S = 0.0005
 
 
 def is_loopback(host: str) -> bool:
@@ -66,6 +69,10 @@ def serve(
         tls.check()
     hosts = frozenset(LOOPBACK_HOSTS | {host}) if loopback else None
     app = create_app(settings, reader, token, hosts)
+    # hand the interpreter between the event loop and the decision threads every
+    # SWITCH_INTERVAL_S (Python's default 5 ms would add up to that to a small request
+    # while a heavy area's decision runs)
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
     uvicorn.run(
         app,
         host=host,
