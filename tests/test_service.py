@@ -105,7 +105,7 @@ def url(tmp_path_factory):
     config = tmp_path_factory.mktemp("svc") / "service.yaml"
     config.write_text(
         "max_body_bytes: 65536\nmax_vehicles_per_batch: 50\nmax_junctions: 3\n"
-        "vehicle_expiry_s: 1.0\nrecent_auctions: 5\n"
+        "vehicle_expiry_s: 1.0\nrecent_auctions: 5\nread_timeout_s: 1.0\nmax_connections: 8\n"
     )
     with service_process("--config", str(config)) as u:
         yield u

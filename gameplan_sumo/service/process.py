@@ -36,8 +36,9 @@ class ServiceProcess:
         self.ca_file = ca_file
         self.proc: subprocess.Popen | None = None
 
-    def start(self, startup_s: float = 30.0) -> str:
-        """Start it; its URL once ``/healthz`` answers (at most ``startup_s``)."""
+    def start(self, startup_s: float = 30.0, client_cert: tuple[str, str] | None = None) -> str:
+        """Start it; its URL once ``/healthz`` answers (at most ``startup_s``; asked with
+        ``client_cert`` if the service wants one)."""
         cmd = [sys.executable, "-m", "gameplan_sumo.cli", "serve", "--port", str(self.port)]
         sink = open(self.log, "ab") if self.log else subprocess.DEVNULL  # noqa: SIM115
         try:
@@ -45,7 +46,9 @@ class ServiceProcess:
         finally:
             if self.log:
                 sink.close()
-        client = ServiceClient(self.url, timeout_s=2.0, ca_file=self.ca_file)
+        client = ServiceClient(
+            self.url, timeout_s=2.0, ca_file=self.ca_file, client_cert=client_cert
+        )
         deadline = time.monotonic() + startup_s
         try:
             while True:
