@@ -44,7 +44,9 @@ def threaded_server(app):
 
 @pytest.fixture(scope="module")
 def served():
-    settings = ServiceSettings(lease_s=1.0, decision_deadline_s=0.3)
+    settings = ServiceSettings(
+        lease_s=1.0, decision_deadline_s=0.3, max_component_vehicles=10, max_radius_m=50.0
+    )
     app = create_app(settings)
     with threaded_server(app) as url:
         yield url, app
@@ -152,25 +154,28 @@ def test_a_decision_past_its_deadline_is_503_and_the_area_stays_consistent(serve
     slow, _ = create(url, "slow", "D")
     quick, _ = create(url, "quick", "Q")
     controller = app.state.areas.entries["slow"].area.controller
-    decide = controller.decide
+    decide, done = controller.decide, threading.Event()
 
     def slowly(snapshot):
-        time.sleep(0.6)
+        time.sleep(1.0)
+        done.set()
         return decide(snapshot)
 
     controller.decide = slowly
-    body = batch("slow", 1.0)
-    status, error, headers = call(url, "POST", "/v1/observations", body, key=slow["key"])
-    assert (status, error["code"]) == (503, "busy") and int(headers["retry-after"]) >= 1
-    started = time.perf_counter()  # the other area is not held up meanwhile
-    assert call(url, "POST", "/v1/observations", batch("quick", 1.0), key=quick["key"])[0] == 200
-    assert time.perf_counter() - started < 0.25
-    time.sleep(0.6)
-    status, answer, _ = call(url, "POST", "/v1/observations", body, key=slow["key"])
-    assert status == 200 and answer["status"] == "repeated"  # applied once, in full
-    assert call(url, "GET", "/v1/areas/slow")[1]["last_time_s"] == 1.0
-    for a in (slow, quick):
-        call(url, "DELETE", f"/v1/areas/{a['area']}", key=a["key"])
+    try:
+        body = batch("slow", 1.0)
+        status, error, headers = call(url, "POST", "/v1/observations", body, key=slow["key"])
+        assert (status, error["code"]) == (503, "busy") and int(headers["retry-after"]) >= 1
+        other = call(url, "POST", "/v1/observations", batch("quick", 1.0), key=quick["key"])
+        assert other[0] == 200 and not done.is_set()  # answered while the slow one decides
+        done.wait(5)
+        time.sleep(0.1)
+        status, answer, _ = call(url, "POST", "/v1/observations", body, key=slow["key"])
+        assert status == 200 and answer["status"] == "repeated"  # applied once, in full
+        assert call(url, "GET", "/v1/areas/slow")[1]["last_time_s"] == 1.0
+    finally:
+        for a in (slow, quick):
+            call(url, "DELETE", f"/v1/areas/{a['area']}", key=a["key"])
 
 
 def test_metric_labels_only_for_live_junctions(served):
@@ -198,3 +203,22 @@ def test_errors_name_allowed_methods_and_problem_types(served):
     assert "401" not in observe  # this server has no token
     assert doc["components"]["schemas"]["VehicleObservation"]["properties"]["x_m"]
     assert "application/problem+json" in observe["409"]["content"]
+
+
+def test_cost_limits_are_refused_up_front(served):
+    url, _ = served
+    wide = registration(area="wide", strategy="gameplan", behavior={"radius_m": 60.0})
+    status, error, _ = call(url, "POST", "/v1/areas", wide)
+    assert (status, error["code"], error["field"]) == (422, "limit-exceeded", "behavior.radius_m")
+    area, _ = create(url, "dense", "K")
+    call(url, "PUT", "/v1/areas/dense", registration(area=None, strategy="gameplan"),
+         key=area["key"])  # fmt: skip
+    queue = [vehicle(f"q{k}", "W2X_0", 2.0 + 6.0 * k) for k in range(11)]  # one chain of 11
+    status, error, _ = call(url, "POST", "/v1/observations", batch("dense", 1.0, *queue),
+                            key=area["key"])  # fmt: skip
+    assert (status, error["code"], error["field"]) == (422, "limit-exceeded", "vehicles")
+    apart = [vehicle(f"q{k}", "W2X_0", 2.0 + 12.0 * k) for k in range(11)]
+    status, _, _ = call(url, "POST", "/v1/observations", batch("dense", 1.0, *apart),
+                        key=area["key"])  # fmt: skip
+    assert status == 200
+    call(url, "DELETE", "/v1/areas/dense", key=area["key"])
