@@ -157,7 +157,7 @@ def test_a_decision_past_its_deadline_is_503_and_the_area_stays_consistent(serve
     decide, done = controller.decide, threading.Event()
 
     def slowly(snapshot):
-        time.sleep(1.0)
+        time.sleep(0.6)
         done.set()
         return decide(snapshot)
 

@@ -244,6 +244,7 @@ def create_app(
             return area.observe(batch, hashlib.blake2b(body, digest_size=16).hexdigest())
 
         answer = await decisions.run(area, decide)
+        areas.touch(area)
         live = areas.entries.get(area.id)
         if answer["status"] == "applied" and live is not None and live.area is area:
             metrics.observations.inc(len(batch.vehicles))

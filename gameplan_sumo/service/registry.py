@@ -124,6 +124,12 @@ class Areas:
         entry.expires_s = self.clock() + self.lease_s
         return entry
 
+    def touch(self, area: Area) -> None:
+        """Renew ``area``'s lease (after a decision that took a while)."""
+        entry = self.entries.get(area.id)
+        if entry is not None and entry.area is area:
+            entry.expires_s = self.clock() + self.lease_s
+
     def owned(self, area_id: str, key: str | None) -> Area:
         return self.check_owner(area_id, key).area
 
