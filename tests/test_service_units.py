@@ -5,18 +5,27 @@ simulated drivers or SUMO."""
 
 from __future__ import annotations
 
+import dataclasses
+import re
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from pydantic import ValidationError
 
+from gameplan_sumo.behavior import BehaviorConfig
+from gameplan_sumo.config import load_scenario
+from gameplan_sumo.config.checks import check_values
+from gameplan_sumo.control import ControlConfig
 from gameplan_sumo.control.events import AuctionHeld, JunctionEntry, VehicleReleased
 from gameplan_sumo.model.commands import HoldAtStopLine, Release, SetSpeed, SetSpeedMode, SpeedMode
 from gameplan_sumo.model.errors import ScenarioError
+from gameplan_sumo.model.ranges import RANGES
 from gameplan_sumo.model.seeds import SeedPlan
 from gameplan_sumo.service import wire
 from gameplan_sumo.service.remote import ServiceControllerFactory
+from gameplan_sumo.service.schema import Registration
 from gameplan_sumo.service.server import is_loopback
 from gameplan_sumo.service.settings import load_settings
 
@@ -90,3 +99,48 @@ def test_service_imports_no_run_study_drivers_or_sumo():
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
+
+
+BASE = load_scenario("intersection")
+
+
+def _numeric(config_class) -> list[str]:
+    defaults = config_class()
+    return [
+        f.name
+        for f in dataclasses.fields(config_class)
+        if isinstance(getattr(defaults, f.name), int | float | dict)
+        and not isinstance(getattr(defaults, f.name), bool)
+    ]
+
+
+SECTIONS = {"control": ControlConfig, "behavior": BehaviorConfig}
+
+
+def test_every_numeric_setting_has_one_range():
+    for section, config_class in SECTIONS.items():
+        assert sorted(_numeric(config_class)) == sorted(RANGES[section]), section
+
+
+@pytest.mark.parametrize(
+    "section,name", [(s, n) for s, ranges in RANGES.items() for n in ranges], ids=str
+)
+def test_service_and_scenario_checks_refuse_the_same_values(section, name):
+    """Just below the lower bound (or above the upper one): refused by the scenario checks
+    and by the service's schema alike, naming the same key."""
+    bounds = RANGES[section][name]
+    low = bounds.get("gt", bounds.get("ge"))
+    for bad in (low - 1 if "ge" in bounds else low, bounds["le"] * 2 + 1):
+        value = {"weaving": float(bad)} if name in ("weights", "scales") else bad
+        if isinstance(getattr(SECTIONS[section](), name), int):
+            value = int(bad)
+        key = f"{section}.{name}" + (".weaving" if isinstance(value, dict) else "")
+        with pytest.raises(ScenarioError, match=re.escape(key)):
+            check_values(dataclasses.replace(BASE, **{section: _with(section, name, value)}))
+        with pytest.raises(ValidationError) as refused:
+            Registration.model_validate({section: {name: value}})
+        assert ".".join(map(str, refused.value.errors()[0]["loc"])) == key
+
+
+def _with(section, name, value):
+    return dataclasses.replace(getattr(BASE, section), **{name: value})

@@ -7,6 +7,7 @@ from ..behavior.bids import BID_MEMORY_MODES
 from ..control import available_strategies
 from ..drivers.settings import TRIGGERS
 from ..model.errors import ScenarioError
+from ..model.ranges import range_problems
 from .schema import SCHEMA_VERSION, Scenario
 from .units import parse_speed
 
@@ -99,34 +100,14 @@ def check_values(s: Scenario) -> None:
         "behavior.bid_memory",
         f"must be one of {', '.join(BID_MEMORY_MODES)}, got {b.bid_memory!r}",
     )
-    need(b.window_s > 0, "behavior.window_s", f"must be > 0, got {b.window_s}")
-    need(b.window_s >= 2 * s.step_length_s, "behavior.window_s", "must cover at least two steps")
-    need(b.radius_m > 0, "behavior.radius_m", f"must be > 0, got {b.radius_m}")
-    need(b.smoothing_s >= 0, "behavior.smoothing_s", f"must be >= 0, got {b.smoothing_s}")
-    need(b.closeness_noise_per_s >= 0, "behavior.closeness_noise_per_s", "must be >= 0")
-    need(b.overspeed_threshold >= 0, "behavior.overspeed_threshold", "must be >= 0")
     for section in ("weights", "scales"):
-        for name, value in getattr(b, section).items():
+        for name in getattr(b, section):
             key = f"behavior.{section}.{name}"
             need(name in INDICATORS, key, f"unknown indicator (known: {', '.join(INDICATORS)})")
-            need(
-                value > 0 if section == "scales" else value >= 0,
-                key,
-                f"must be {'> 0' if section == 'scales' else '>= 0'}, got {value}",
-            )
     c = s.control
-    need(c.zone_length_m > 0, "control.zone_length_m", f"must be > 0, got {c.zone_length_m}")
-    need(c.stop_before_end_m >= 0, "control.stop_before_end_m", "must be >= 0")
-    need(c.watchdog_s > 0, "control.watchdog_s", f"must be > 0, got {c.watchdog_s}")
-    need(0 < c.yield_speed_factor <= 1, "control.yield_speed_factor", "must be in (0, 1]")
-    need(c.min_yield_speed_m_s >= 0, "control.min_yield_speed_m_s", "must be >= 0")
-    need(c.merge_gap_s >= 0, "control.merge_gap_s", "must be >= 0")
-    need(c.clearance_margin_s >= 0, "control.clearance_margin_s", "must be >= 0")
-    need(c.exit_room_m >= 0, "control.exit_room_m", "must be >= 0 (0: no don't-block-the-box)")
-    need(c.exit_slow_m_s >= 0, "control.exit_slow_m_s", "must be >= 0")
-    need(c.gridlock_clear_s >= 0, "control.gridlock_clear_s", "must be >= 0 (0: no gridlock guard)")
-    need(c.gridlock_room_m >= 0, "control.gridlock_room_m", "must be >= 0")
-    need(c.cycle_reserve_veh >= 0, "control.cycle_reserve_veh", "must be >= 0 (0: no reserve)")
+    for key, why in range_problems("behavior", b) + range_problems("control", c):
+        need(False, key, why)  # the ranges shared with the decision service
+    need(b.window_s >= 2 * s.step_length_s, "behavior.window_s", "must cover at least two steps")
     need(
         s.signals != [],
         "signals",
@@ -148,8 +129,6 @@ def check_values(s: Scenario) -> None:
         "control.wallet_min",
         "need 0 <= wallet_min <= wallet_max",
     )
-    need(0 < c.bid_share <= 1, "control.bid_share", "must be in (0, 1]")
-    need(c.subsidy_per_s >= 0, "control.subsidy_per_s", "must be >= 0")
     dr = s.drivers
     need(dr.style_noise >= 0, "drivers.style_noise", f"must be >= 0, got {dr.style_noise}")
     need(dr.speed_dev >= 0, "drivers.speed_dev", f"must be >= 0, got {dr.speed_dev}")

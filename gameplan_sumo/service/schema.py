@@ -8,12 +8,14 @@ angle: 0 = north, clockwise], times [s] on the client's clock.
 from __future__ import annotations
 
 import dataclasses
+import typing
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints, create_model
 
 from ..behavior import BehaviorConfig
 from ..control import ControlConfig
+from ..model.ranges import RANGES
 from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
 
 STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
@@ -35,39 +37,21 @@ LaneId = Annotated[
 ]
 OptionalId = Annotated[str, StringConstraints(max_length=128, pattern=r"^[^\x00-\x1f]*$")]
 Indicator = Literal["overtaking", "overspeeding", "closeness_trend", "lane_change", "weaving"]
-#: Ranges of the settings (the scenario checks' ranges, with upper bounds); a setting not
-#: listed here is a number in [-1e9, 1e9] or a string checked when the controller is built.
-RANGES: dict[str, dict[str, float]] = {
-    "zone_length_m": {"gt": 0, "le": 1000},
-    "stop_before_end_m": {"ge": 0, "le": 100},
-    "watchdog_s": {"gt": 0, "le": 3600},
-    "yield_speed_factor": {"gt": 0, "le": 1},
-    "min_yield_speed_m_s": {"ge": 0, "le": 100},
-    "merge_gap_s": {"ge": 0, "le": 60},
-    "clearance_margin_s": {"ge": 0, "le": 60},
-    "wallet_min": {"ge": 0, "le": 1e9},
-    "wallet_max": {"ge": 0, "le": 1e9},
-    "bid_share": {"gt": 0, "le": 1},
-    "subsidy_per_s": {"ge": 0, "le": 1e6},
-    "window_s": {"gt": 0, "le": 60},
-    "radius_m": {"gt": 0, "le": 1000},
-    "smoothing_s": {"ge": 0, "le": 60},
-    "closeness_noise_per_s": {"ge": 0, "le": 100},
-    "overspeed_threshold": {"ge": 0, "le": 100},
-    "weights": {"ge": 0, "le": 1e6},
-    "scales": {"gt": 0, "le": 1e6},
-}
 
 
-def _settings_model(config_class: type, doc: str) -> type[BaseModel]:
-    """A strict model with the fields, defaults and units of a settings dataclass."""
+def _settings_model(config_class: type, section: str, doc: str) -> type[BaseModel]:
+    """A strict model with the fields, defaults and ranges (``model.ranges``, the ones the
+    scenario checks use) of a settings dataclass."""
     defaults = config_class()
+    hints = typing.get_type_hints(config_class)
     fields: dict = {}
     for f in dataclasses.fields(config_class):
         default = getattr(defaults, f.name)
-        limits = RANGES.get(f.name, {"ge": -1e9, "le": 1e9})
-        if isinstance(default, bool):
-            kind: object = bool
+        limits = RANGES[section].get(f.name, {})
+        if typing.get_origin(hints[f.name]) is Literal:
+            kind: object = hints[f.name]
+        elif isinstance(default, bool):
+            kind = bool
         elif isinstance(default, int):
             kind = Annotated[int, Field(**limits), BeforeValidator(_whole)]
         elif isinstance(default, float):
@@ -88,10 +72,14 @@ def _settings_model(config_class: type, doc: str) -> type[BaseModel]:
 
 
 ControlSettings = _settings_model(
-    ControlConfig, "The scenario's ``control:`` section (same names, units and defaults)."
+    ControlConfig,
+    "control",
+    "The scenario's ``control:`` section (same names, units and defaults).",
 )
 BehaviorSettings = _settings_model(
-    BehaviorConfig, "The scenario's ``behavior:`` section (same names, units and defaults)."
+    BehaviorConfig,
+    "behavior",
+    "The scenario's ``behavior:`` section (same names, units and defaults).",
 )
 
 
