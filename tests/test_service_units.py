@@ -144,3 +144,20 @@ def test_service_and_scenario_checks_refuse_the_same_values(section, name):
 
 def _with(section, name, value):
     return dataclasses.replace(getattr(BASE, section), **{name: value})
+
+
+def test_openapi_describes_every_field_and_the_security_schemes():
+    from gameplan_sumo.service.app import create_app
+
+    doc = create_app(token="t" * 16).openapi()
+    bare = [
+        f"{name}.{field}"
+        for name, schema in doc["components"]["schemas"].items()
+        for field, spec in schema.get("properties", {}).items()
+        if not spec.get("description")
+    ]
+    assert bare == []
+    schemes = doc["components"]["securitySchemes"]
+    assert schemes["HTTPBearer"]["scheme"] == "bearer" and schemes["APIKeyHeader"]["in"] == "header"
+    observe = doc["paths"]["/v1/observations"]["post"]
+    assert {"HTTPBearer": []} in observe["security"] and "401" in observe["responses"]

@@ -16,9 +16,11 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstr
 from ..behavior import BehaviorConfig
 from ..control import ControlConfig
 from ..model.ranges import RANGES
+from .descriptions import dataclass_comments, describe
 from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
 
-STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, use_attribute_docstrings=True)
+DOCUMENTED = ConfigDict(use_attribute_docstrings=True)
 
 
 def _whole(value: object) -> object:
@@ -44,6 +46,7 @@ def _settings_model(config_class: type, section: str, doc: str) -> type[BaseMode
     scenario checks use) of a settings dataclass."""
     defaults = config_class()
     hints = typing.get_type_hints(config_class)
+    comments = dataclass_comments(config_class)
     fields: dict = {}
     for f in dataclasses.fields(config_class):
         default = getattr(defaults, f.name)
@@ -62,7 +65,7 @@ def _settings_model(config_class: type, section: str, doc: str) -> type[BaseMode
             kind = dict[Indicator, Annotated[float, Field(**limits)]]
         else:  # pragma: no cover - a new kind of setting needs a rule here
             raise TypeError(f"{config_class.__name__}.{f.name}: unsupported setting type")
-        fields[f.name] = (kind, default)
+        fields[f.name] = (kind, Field(default, description=comments.get(f.name)))
     return create_model(
         config_class.__name__.replace("Config", "Settings"),
         __config__=STRICT,
@@ -87,10 +90,10 @@ class LaneSpec(BaseModel):
     model_config = STRICT
     id: LaneId
     length_m: float = Field(gt=0, le=100_000)
-    #: Traffic that yields by slowing, never stopped (a roundabout's ring, a main road).
     flowing: bool = False
-    #: The major road of a priority junction (flows under ``control.priority: flow``).
+    """Traffic that yields by slowing, never stopped (a roundabout's ring, a main road)."""
     major: bool = False
+    """The major road of a priority junction (flows under ``control.priority: flow``)."""
 
 
 class FeederSpec(BaseModel):
@@ -98,13 +101,13 @@ class FeederSpec(BaseModel):
 
     model_config = STRICT
     lane: LaneId
-    #: The short incoming lane it leads onto.
     feeds: LaneId
+    """The short incoming lane it leads onto."""
     length_m: float = Field(gt=0, le=100_000)
-    #: Distance from its end to the junction's stop line [m].
     beyond_m: float = Field(ge=0, le=100_000)
-    #: The node between it and the short lane.
+    """Distance from its end to the junction's stop line [m]."""
     via_node: OptionalId = ""
+    """The node between it and the short lane."""
 
 
 class UpstreamSpec(BaseModel):
@@ -112,14 +115,14 @@ class UpstreamSpec(BaseModel):
 
     model_config = STRICT
     lane: Id
-    #: The incoming lane it leads to.
     toward: LaneId
-    #: The edge a vehicle on it takes next on its way there.
+    """The incoming lane it leads to."""
     next_edge: Id
-    #: Its length [m] (0 for an internal lane).
+    """The edge a vehicle on it takes next on its way there."""
     length_m: float = Field(ge=0, le=100_000)
-    #: Distance from its end to the stop line [m].
+    """Its length [m] (0 for an internal lane)."""
     beyond_m: float = Field(ge=0, le=100_000)
+    """Distance from its end to the stop line [m]."""
 
 
 class PathLaneSpec(BaseModel):
@@ -128,8 +131,8 @@ class PathLaneSpec(BaseModel):
     model_config = STRICT
     lane: Id
     link: Int = Field(ge=0, le=100_000)
-    #: Distance of its start from the start of the path [m].
     offset_m: float = Field(ge=0, le=100_000)
+    """Distance of its start from the start of the path [m]."""
 
 
 class CrossingSpec(BaseModel):
@@ -149,8 +152,8 @@ class LinkSpec(BaseModel):
     from_lane: LaneId
     to_edge: Id
     to_lane: OptionalId = ""
-    #: First internal lane (``:<junction>_<link>_<lane>``); '' if the model has none.
     via_lane: OptionalId = ""
+    """First internal lane (``:<junction>_<link>_<lane>``); '' if the model has none."""
     direction: Annotated[str, StringConstraints(max_length=4)] = "s"
     state: Annotated[str, StringConstraints(max_length=4)] = "m"
 
@@ -164,14 +167,14 @@ class JunctionSpec(BaseModel):
     incoming_lanes: list[LaneSpec] = Field(min_length=1, max_length=256)
     outgoing_edges: list[Id] = Field(default=[], max_length=256)
     links: list[LinkSpec] = Field(default=[], max_length=4096)
-    #: Link index pairs that cross or merge (either order; stored both ways).
     conflicts: list[Annotated[list[Int], Field(min_length=2, max_length=2)]] = Field(
         default=[], max_length=100_000
     )
+    """Link index pairs that cross or merge (either order; stored both ways)."""
     feeders: list[FeederSpec] = Field(default=[], max_length=1024)
     upstream: list[UpstreamSpec] = Field(default=[], max_length=10_000)
-    #: The internal lanes of each movement's path, and each path's length [m] by link index.
     path_lanes: list[PathLaneSpec] = Field(default=[], max_length=20_000)
+    """The internal lanes of each movement's path, and each path's length [m] by link index."""
     path_length_m: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
         default=[], max_length=4096
     )
@@ -184,25 +187,25 @@ class Registration(BaseModel):
     ``junction_ids`` or an explicit ``junctions`` model (with ``lane_speed_m_s``)."""
 
     model_config = STRICT
-    #: Area id (refused with 409 if taken; left out: the server issues one).
     area: Id | None = None
+    """Area id (refused with 409 if taken; left out: the server issues one)."""
     strategy: Id = "gameplan"
-    #: The scenario seed: the controller draws from its ``control`` stream.
     seed: Int = Field(1, ge=0, le=2**63 - 1)
-    #: Interval between observations [s] (the profiles' time step).
+    """The scenario seed: the controller draws from its ``control`` stream."""
     step_length_s: float = Field(0.5, ge=0.05, le=10)
+    """Interval between observations [s] (the profiles' time step)."""
     concurrent: bool = True
     control: ControlSettings = ControlSettings()  # type: ignore[valid-type]
     behavior: BehaviorSettings = BehaviorSettings()  # type: ignore[valid-type]
     net_file: Annotated[str, StringConstraints(min_length=1, max_length=4096)] | None = None
     junction_ids: list[Id] | None = Field(None, min_length=1, max_length=MAX_JUNCTIONS_CAP)
-    #: Speed limit on every lane instead of the map's [m/s] (``net_file`` only).
     speed_limit_m_s: float | None = Field(None, gt=0, le=200)
+    """Speed limit on every lane instead of the map's [m/s] (``net_file`` only)."""
     junctions: list[JunctionSpec] | None = Field(None, min_length=1, max_length=MAX_JUNCTIONS_CAP)
-    #: Speed limit per lane [m/s]: map data for the profiles (explicit model).
     lane_speed_m_s: dict[Id, Annotated[float, Field(gt=0, le=200)]] = Field(
         default={}, max_length=200_000
     )
+    """Speed limit per lane [m/s]: map data for the profiles (explicit model)."""
 
 
 class VehicleObservation(BaseModel):
@@ -212,18 +215,16 @@ class VehicleObservation(BaseModel):
     y_m: float = Field(ge=-1e7, le=1e7)
     speed_m_s: float = Field(ge=0, le=150)
     heading_deg: float = Field(ge=-360, le=360)
-    #: The lane it is on: an incoming lane of a junction model, an internal lane
-    #: ``:<junction>_…`` while crossing, or any other lane id.
     lane: Id
-    #: Distance from the lane's start [m].
+    """The lane it is on: an incoming lane of a junction model, an internal lane ``:<junction>_…`` while crossing, or any other lane id."""
     lane_pos_m: float = Field(ge=0, le=100_000)
-    #: Intended movement: the next edge of its route ('' at its last edge or unknown).
+    """Distance from the lane's start [m]."""
     next_edge: OptionalId = ""
-    #: The edge of its route after ``next_edge`` ('' when unknown): its turn at a junction
-    #: just beyond an approach too short to stop on.
+    """Intended movement: the next edge of its route ('' at its last edge or unknown)."""
     after_next_edge: OptionalId = ""
-    #: Its length [m] (SUMO's default car when not measured).
+    """The edge of its route after ``next_edge`` ('' when unknown): its turn at a junction just beyond an approach too short to stop on."""
     length_m: float = Field(5.0, gt=0, le=100)
+    """Its length [m] (SUMO's default car when not measured)."""
 
 
 class ObservationBatch(BaseModel):
@@ -246,14 +247,16 @@ class DefectionReport(BaseModel):
     area: Id
     junction: Id
     vehicle: Id
-    #: Its movement (link index), if known.
     link: Annotated[int, Field(ge=0, le=100_000), BeforeValidator(_whole)] | None = None
+    """Its movement (link index), if known."""
     time_s: float = Field(ge=0, le=1e9)
 
 
 class CommandOut(BaseModel):
     """A vehicle command: ``hold`` (stop on ``edge``/``lane_index`` at ``pos_m``),
     ``release``, ``set_speed`` (negative: back to the vehicle's own), ``set_speed_mode``."""
+
+    model_config = DOCUMENTED
 
     kind: Literal["hold", "release", "set_speed", "set_speed_mode"]
     vehicle: str
@@ -265,6 +268,7 @@ class CommandOut(BaseModel):
 
 
 class AuctionOut(BaseModel):
+    model_config = DOCUMENTED
     auction_id: int
     junction: str
     time_s: float
@@ -278,6 +282,7 @@ class AuctionOut(BaseModel):
 
 
 class ReleaseOut(BaseModel):
+    model_config = DOCUMENTED
     auction_id: int
     junction: str
     vehicle: str
@@ -286,6 +291,7 @@ class ReleaseOut(BaseModel):
 
 
 class EntryOut(BaseModel):
+    model_config = DOCUMENTED
     junction: str
     vehicle: str
     how: Literal["released", "forced", "defected", "unheld"]
@@ -294,46 +300,51 @@ class EntryOut(BaseModel):
 
 
 class JunctionDecision(BaseModel):
+    model_config = DOCUMENTED
     auction_id: int
-    #: Vehicles still waiting, first to go first.
     turn_order: list[str]
+    """Vehicles still waiting, first to go first."""
     held_agents: list[str]
 
 
 class VehicleDecision(BaseModel):
+    model_config = DOCUMENTED
     junction: str
     decision: Literal["hold", "go"]
 
 
 class ObservationAnswer(BaseModel):
+    model_config = DOCUMENTED
     area: str
     time_s: float
-    #: ``applied``, or ``repeated``: the same batch as the last one, answered as before.
     status: Literal["applied", "repeated"]
+    """``applied``, or ``repeated``: the same batch as the last one, answered as before."""
     junctions: dict[str, JunctionDecision]
     vehicles: dict[str, VehicleDecision]
     commands: list[CommandOut]
     auctions: list[AuctionOut]
     releases: list[ReleaseOut]
     entries: list[EntryOut]
-    #: Vehicles forgotten at this step (not reported for ``vehicle_expiry_s``).
     expired: list[str]
+    """Vehicles forgotten at this step (not reported for ``vehicle_expiry_s``)."""
     tracked_vehicles: int
     decide_ms: float
 
 
 class DefectionAnswer(BaseModel):
+    model_config = DOCUMENTED
     junction: str
     state: JunctionDecision
     entries: list[EntryOut]
 
 
 class RegistrationAnswer(BaseModel):
+    model_config = DOCUMENTED
     area: str
-    #: The area key: send it as ``X-Area-Key`` to post to, replace, reset or delete the area.
     key: str
-    #: The area is dropped after this long without traffic [s].
+    """The area key: send it as ``X-Area-Key`` to post to, replace, reset or delete the area."""
     lease_s: float
+    """The area is dropped after this long without traffic [s]."""
     strategy: str
     seed: int
     junctions: list[str]
@@ -341,34 +352,47 @@ class RegistrationAnswer(BaseModel):
 
 
 class AreaState(BaseModel):
+    model_config = DOCUMENTED
     area: str
     strategy: str
     seed: int
     junctions: list[str]
-    #: ``failed``: its controller raised; observations get 409 until its owner resets it.
     status: Literal["ok", "failed"]
+    """``failed``: its controller raised; observations get 409 until its owner resets it."""
     failure: str | None
-    #: Time of the last observation applied [s] (None: none yet).
     last_time_s: float | None
+    """Time of the last observation applied [s] (None: none yet)."""
     tracked_vehicles: int
-    #: Time until the area is dropped unless used [s].
     lease_left_s: float
+    """Time until the area is dropped unless used [s]."""
 
 
 class AreaList(BaseModel):
+    model_config = DOCUMENTED
     areas: list[AreaState]
 
 
 class Problem(BaseModel):
     """An RFC 9457 problem document (``application/problem+json``)."""
 
+    model_config = DOCUMENTED
+
     type: str
     title: str
     status: int
-    #: Stable error code (``invalid``, ``not-owner``, ``time-order``, ``busy``, …).
     code: str
-    #: The field (dotted path) or resource at fault, e.g. ``vehicles.3.speed_m_s``.
+    """Stable error code (``invalid``, ``not-owner``, ``time-order``, ``busy``, …)."""
     field: str
+    """The field (dotted path) or resource at fault, e.g. ``vehicles.3.speed_m_s``."""
     detail: str
-    #: Every problem found, when there were several.
     errors: list[str] = []
+    """Every problem found, when there were several."""
+
+
+describe(
+    {
+        name: model
+        for name, model in list(globals().items())
+        if isinstance(model, type) and issubclass(model, BaseModel) and model is not BaseModel
+    }
+)
