@@ -51,6 +51,9 @@ area_key = APIKeyHeader(
     auto_error=False,
     description="The key returned when the area was created: only its owner may change it.",
 )
+#: Observation bodies up to this size are read on the event loop (tens of vehicles, well
+#: under a millisecond); larger ones on a reader thread [bytes].
+INLINE_BODY_BYTES = 16 * 1024
 AreaPath = Path(description="The area's id.", max_length=128)
 VehicleQuery = Query(None, description="Add this vehicle's latest behaviour score.")
 
@@ -237,7 +240,10 @@ def create_app(
         body = await request.body()  # parsed off the event loop; a repeat is the same bytes
         loop = asyncio.get_running_loop()
         limit = settings.max_vehicles_per_batch
-        batch = await loop.run_in_executor(decisions.readers, parse_batch, body, limit)
+        if len(body) <= INLINE_BODY_BYTES:  # a few vehicles: quicker read here than handed over
+            batch = parse_batch(body, limit)
+        else:
+            batch = await loop.run_in_executor(decisions.readers, parse_batch, body, limit)
         area = areas.owned(batch.area, key)
 
         def decide() -> dict:

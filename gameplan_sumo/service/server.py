@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import ipaddress
 import stat
 import sys
@@ -18,6 +19,8 @@ LOOPBACK_NAMES = ("localhost",)
 KEEP_ALIVE_S = 120
 #: How often a running thread hands over the interpreter [s] (Python's default: 0.005).
 SWITCH_INTERVAL_S = 0.0005
+#: The cycle collector's thresholds in the server (Python's default: 700, 10, 10).
+GC_THRESHOLDS = (20_000, 20, 20)
 
 
 def is_loopback(host: str) -> bool:
@@ -73,6 +76,11 @@ def serve(
     # SWITCH_INTERVAL_S (Python's default 5 ms would add up to that to a small request
     # while a heavy area's decision runs)
     sys.setswitchinterval(SWITCH_INTERVAL_S)
+    # the modules and the app are kept for good: out of the cycle collector's sight, and
+    # its young generation collected less often (batches make many short-lived objects;
+    # a full collection stops every area's requests while it runs)
+    gc.freeze()
+    gc.set_threshold(*GC_THRESHOLDS)
     uvicorn.run(
         app,
         host=host,
