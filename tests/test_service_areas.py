@@ -222,3 +222,33 @@ def test_cost_limits_are_refused_up_front(served):
                         key=area["key"])  # fmt: skip
     assert status == 200
     call(url, "DELETE", "/v1/areas/dense", key=area["key"])
+
+
+def test_areas_in_worker_processes_answer_as_in_process_ones(served):
+    url, _ = served
+    app = create_app(ServiceSettings(area_processes=True))
+    with threaded_server(app) as apart:
+        answers = {}
+        for where in (url, apart):
+            area, _ = create(where, "twin", "T")
+            steps = [[vehicle("a", "N2X_0", 40.0 + 6 * k), vehicle("b", "W2X_0", 45.0 + 5 * k)]
+                     for k in range(6)]  # fmt: skip
+            got = []
+            for k, vehicles in enumerate(steps):
+                status, answer, _ = call(where, "POST", "/v1/observations",
+                                         batch("twin", 0.5 * k, *vehicles), key=area["key"])  # fmt: skip
+                assert status == 200, answer
+                got.append({k: v for k, v in answer.items() if k != "decide_ms"})
+            got.append(call(where, "GET", "/v1/areas/twin/junctions/T")[1])
+            answers[where] = got
+            if where == apart:  # a worker that dies marks its area failed
+                app.state.areas.entries["twin"].area.proc.kill()
+                app.state.areas.entries["twin"].area.proc.join(5)
+                body = batch("twin", 9.0)
+                status, error, _ = call(apart, "POST", "/v1/observations", body, key=area["key"])
+                assert (status, error["code"]) == (500, "internal")
+                assert call(apart, "GET", "/healthz")[1]["failed_areas"] == ["twin"]
+                assert call(apart, "POST", "/v1/areas/twin/reset", key=area["key"])[0] == 200
+                assert call(apart, "POST", "/v1/observations", body, key=area["key"])[0] == 200
+            call(where, "DELETE", "/v1/areas/twin", key=area["key"])
+        assert answers[url] == answers[apart]

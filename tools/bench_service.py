@@ -28,7 +28,9 @@ import argparse
 import json
 import multiprocessing
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -194,6 +196,9 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3, help="paced repeats")
     parser.add_argument("--max-s", type=float, default=30.0, help="time limit per phase [s]")
     parser.add_argument("--heavy-vehicles", type=int, default=2000, help="heavy area's batch")
+    parser.add_argument(
+        "--area-processes", action="store_true", help="serve with area_processes: true"
+    )
     args = parser.parse_args()
     snaps = traffic(make_context(), args.requests)
 
@@ -205,7 +210,10 @@ def main() -> None:
         inproc.append(time.perf_counter() - t0)
 
     paced = []
-    with service_process() as url:
+    folder = tempfile.TemporaryDirectory()
+    config = Path(folder.name) / "service.yaml"
+    config.write_text(f"area_processes: {str(args.area_processes).lower()}\n")
+    with folder, service_process("--config", str(config)) as url:
         client = ServiceClient(url)
         for _ in range(args.repeats):
             area, key = register(client, make_context())
@@ -218,7 +226,8 @@ def main() -> None:
     flat_p50, flat_p99 = percentiles(latencies)
     flat_rate = len(latencies) / elapsed
 
-    print(f"junction C, {len(snaps[0])} active vehicles, {len(snaps)} batches per phase")
+    mode = "areas in worker processes" if args.area_processes else "areas in the service process"
+    print(f"junction C, {len(snaps[0])} active vehicles, {len(snaps)} batches per phase; {mode}")
     for k, (p50, p99, rate) in enumerate(paced, 1):
         print(f"paced repeat {k}: {rate:7.1f} req/s  p50 {p50:6.3f} ms  p99 {p99:6.3f} ms")
     med = [statistics.median(x) for x in zip(*paced, strict=True)]

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import hashlib
 import logging
 
 from fastapi import APIRouter, FastAPI, Path, Query, Request, Security
@@ -26,7 +25,7 @@ from .errors import ServiceError, problem
 from .guard import Guard
 from .metrics import ServiceMetrics
 from .openapi import document, request_body
-from .parsing import parse_batch
+from .parsing import area_named, parse_batch
 from .registry import Areas
 from .schema import (
     AreaList,
@@ -51,8 +50,8 @@ area_key = APIKeyHeader(
     auto_error=False,
     description="The key returned when the area was created: only its owner may change it.",
 )
-#: Observation bodies up to this size are read on the event loop (tens of vehicles, well
-#: under a millisecond); larger ones on a reader thread [bytes].
+#: Observation bodies whose area is not named first are read on the event loop up to this
+#: size (tens of vehicles, well under a millisecond); larger ones on a reader thread [bytes].
 INLINE_BODY_BYTES = 16 * 1024
 AreaPath = Path(description="The area's id.", max_length=128)
 VehicleQuery = Query(None, description="Add this vehicle's latest behaviour score.")
@@ -217,18 +216,9 @@ def create_app(
     ) -> JSONResponse:
         """A junction's state, recent auctions and (``?vehicle=``) a vehicle's profile."""
         area = areas.entry(area_id).area
-        if junction_id not in area.junctions:
-            raise ServiceError(404, "junction_id", f"no junction {junction_id!r} in {area_id!r}")
-
-        def read() -> dict:
-            state = area.junction_state(junction_id)
-            if vehicle is not None:
-                state["profile"] = area.profile_of(vehicle)
-                if state["profile"] is None:
-                    raise ServiceError(404, "vehicle", f"no profile score for {vehicle!r}")
-            return state
-
-        return JSONResponse(await decisions.read(area, read))
+        return JSONResponse(
+            await decisions.read(area, lambda: area.read_junction(junction_id, vehicle))
+        )
 
     @v1.post(
         "/v1/observations",
@@ -237,23 +227,23 @@ def create_app(
     )
     async def observe(request: Request, key: str | None = Security(area_key)) -> JSONResponse:
         """One timestamped batch of vehicle states -> turn orders, hold/go, commands."""
-        body = await request.body()  # parsed off the event loop; a repeat is the same bytes
-        loop = asyncio.get_running_loop()
+        body = await request.body()
         limit = settings.max_vehicles_per_batch
-        if len(body) <= INLINE_BODY_BYTES:  # a few vehicles: quicker read here than handed over
-            batch = parse_batch(body, limit)
-        else:
-            batch = await loop.run_in_executor(decisions.readers, parse_batch, body, limit)
-        area = areas.owned(batch.area, key)
-
-        def decide() -> dict:
-            return area.observe(batch, hashlib.blake2b(body, digest_size=16).hexdigest())
-
-        answer = await decisions.run(area, decide)
+        area_id = area_named(body)
+        if area_id is None:  # not where expected: read it all (big ones off the loop)
+            loop = asyncio.get_running_loop()
+            if len(body) <= INLINE_BODY_BYTES:
+                area_id = parse_batch(body, limit).area
+            else:
+                area_id = (
+                    await loop.run_in_executor(decisions.readers, parse_batch, body, limit)
+                ).area
+        area = areas.owned(area_id, key)
+        answer, received = await decisions.run(area, lambda: area.observe_body(body, limit))
         areas.touch(area)
         live = areas.entries.get(area.id)
         if answer["status"] == "applied" and live is not None and live.area is area:
-            metrics.observations.inc(len(batch.vehicles))
+            metrics.observations.inc(received)
             for a in answer["auctions"]:
                 metrics.auctions.labels(area.id, a["junction"]).inc()
         return JSONResponse(answer)

@@ -15,6 +15,8 @@ from ..model.network import Feeder, JunctionModel, Link, NetworkModel, Upstream
 from ..model.seeds import SeedPlan
 from .errors import ServiceError
 from .schema import JunctionSpec, Registration
+from .settings import ServiceSettings
+from .state import Area
 
 #: Reads junction models from a ``.net.xml`` (``gameplan_sumo.sumo.netread.load_network_model``,
 #: injected by the ``serve`` command: the service layer does not import the SUMO adapter).
@@ -153,3 +155,22 @@ def build_controller(
     if not isinstance(controller, TurnOrderControl):
         raise ServiceError(422, "strategy", f"{reg.strategy!r} orders no turns (no controller)")
     return controller
+
+
+def build_area(
+    reg: Registration, area_id: str, settings: ServiceSettings, reader: NetworkReader | None
+) -> Area:
+    """The area ``reg`` describes, within the service's cost limits."""
+    network, profile_context = network_of(reg, reader, settings.net_dirs)
+    if reg.behavior.radius_m > settings.max_radius_m:
+        raise ServiceError(
+            422,
+            "behavior.radius_m",
+            f"{reg.behavior.radius_m} m is above this service's max_radius_m "
+            f"({settings.max_radius_m} m)",
+            "limit-exceeded",
+        )
+    controller = build_controller(reg, network, profile_context)
+    return Area(
+        area_id, reg.strategy, controller, network.junctions, settings, reg.behavior.radius_m
+    )

@@ -4,6 +4,9 @@ that no single step holds the interpreter long while other areas' requests wait.
 
 from __future__ import annotations
 
+import json
+import re
+
 import pydantic_core
 from pydantic import TypeAdapter, ValidationError
 
@@ -13,6 +16,8 @@ from .settings import MAX_BATCH_CAP
 
 #: Vehicles validated in one step.
 SLICE = 100
+#: ``"area": "<id>"`` at the top of a body (not inside another string: no backslash before).
+_AREA_FIRST = re.compile(rb'^\s*\{\s*"area"\s*:\s*"((?:[^"\\]|\\.){1,512})"')
 _VEHICLES = TypeAdapter(list[VehicleObservation])
 
 
@@ -28,6 +33,19 @@ def _problem(exc: ValidationError, offset: int | None = None) -> ServiceError:
     errors = exc.errors()
     messages = [f"{where(e['loc'])}: {e['msg']}" for e in errors[:20]]
     return ServiceError(422, where(errors[0]["loc"]), errors[0]["msg"], "invalid", more=messages)
+
+
+def area_named(body: bytes) -> str | None:
+    """The area a batch names first (``{"area": …``), without reading the rest; None if it
+    does not start so (then the whole batch must be read to know). The area's owner check
+    goes by it; the area itself then refuses a batch that names another."""
+    found = _AREA_FIRST.match(body[:1024])
+    if found is None:
+        return None
+    try:
+        return json.loads(b'"' + found.group(1) + b'"')
+    except ValueError:
+        return None
 
 
 def parse_batch(body: bytes, max_vehicles: int) -> ObservationBatch:

@@ -11,11 +11,12 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .building import NetworkReader, build_controller, network_of
+from .building import NetworkReader, build_area
 from .errors import ServiceError
 from .schema import Registration
 from .settings import ServiceSettings
 from .state import Area
+from .workers import AreaProcess
 
 
 def _digest(key: str) -> bytes:
@@ -53,26 +54,17 @@ class Areas:
 
     # -- building and registering ------------------------------------------------------
 
-    def build(self, reg: Registration, area_id: str) -> Area:
-        """An area built from ``reg`` (no state changes: safe off the event loop)."""
-        network, profile_context = network_of(reg, self.reader, self.settings.net_dirs)
-        if reg.behavior.radius_m > self.settings.max_radius_m:
-            raise ServiceError(
-                422,
-                "behavior.radius_m",
-                f"{reg.behavior.radius_m} m is above this service's max_radius_m "
-                f"({self.settings.max_radius_m} m)",
-                "limit-exceeded",
+    def build(self, reg: Registration, area_id: str) -> Area | AreaProcess:
+        """An area built from ``reg`` (no state changes: safe off the event loop); in a
+        worker process of its own with ``area_processes``."""
+        if self.settings.area_processes:
+            return AreaProcess(
+                area_id,
+                reg,
+                self.settings.model_copy(update={"area_processes": False}),
+                self.reader,
             )
-        controller = build_controller(reg, network, profile_context)
-        return Area(
-            area_id,
-            reg.strategy,
-            controller,
-            network.junctions,
-            self.settings,
-            reg.behavior.radius_m,
-        )
+        return build_area(reg, area_id, self.settings, self.reader)
 
     def new_id(self) -> str:
         while True:
@@ -141,6 +133,7 @@ class Areas:
         entry = self.entries.pop(area_id, None)
         if entry is None:
             return
+        entry.area.close()
         self.on_drop(area_id, list(entry.area.junctions))
 
     def sweep(self) -> list[str]:

@@ -40,6 +40,9 @@ class ServiceSettings(BaseModel):
     #: A decision not done in this time is answered 503 with ``Retry-After`` [s]; it still
     #: finishes and is kept (the same batch again then gets its answer).
     decision_deadline_s: float = Field(2.0, gt=0, le=600)
+    #: Each area's controller in a worker process of its own: a heavy area then never
+    #: holds up the others (costs a process, ~100 MB, per area).
+    area_processes: bool = False
     #: Threads that run decisions (one area's decisions never run in parallel).
     decision_workers: int = Field(2, ge=1, le=64)
     #: Largest behaviour-profile neighbour radius a registration may ask for [m].

@@ -10,6 +10,7 @@ a restart loses the state, which the next observations rebuild (profiles start a
 from __future__ import annotations
 
 import asyncio
+import hashlib
 import logging
 import math
 import time
@@ -27,6 +28,7 @@ from ..model.commands import HoldAtStopLine, Release
 from ..model.network import JunctionModel, internal_lane_junction
 from ..model.snapshot import Snapshot
 from .errors import ServiceError
+from .parsing import parse_batch
 from .schema import DefectionReport, ObservationBatch
 from .settings import ServiceSettings
 from .wire import command_to_json, event_to_json
@@ -201,6 +203,15 @@ class Area:
             arr(length, dtype=float),
         )
 
+    def observe_body(self, body: bytes, max_vehicles: int) -> tuple[dict, int]:
+        """:meth:`observe` a batch given as JSON bytes (a repeat is the same bytes again);
+        the answer and how many vehicle states the batch held."""
+        batch = parse_batch(body, max_vehicles)
+        if batch.area != self.id:
+            raise ServiceError(422, "area", f"{batch.area!r}: this batch went to {self.id!r}")
+        digest = hashlib.blake2b(body, digest_size=16).hexdigest()
+        return self.observe(batch, digest), len(batch.vehicles)
+
     def observe(self, batch: ObservationBatch, digest: str) -> dict:
         """Feed one batch to the controller; the answer (see ``ObservationAnswer``)."""
         repeated = self._check_time(batch.time_s, digest)
@@ -336,6 +347,20 @@ class Area:
             "observed_s": _finite(seen),
             "indicators": {k: _finite(v) for k, v in indicators.items()},
         }
+
+    def close(self) -> None:
+        """Nothing to release (an area in a worker process ends its process)."""
+
+    def read_junction(self, jid: str, vehicle: str | None = None) -> dict:
+        """``GET /v1/areas/{id}/junctions/{jid}[?vehicle=]``."""
+        if jid not in self.junctions:
+            raise ServiceError(404, "junction_id", f"no junction {jid!r} in {self.id!r}")
+        state = self.junction_state(jid)
+        if vehicle is not None:
+            state["profile"] = self.profile_of(vehicle)
+            if state["profile"] is None:
+                raise ServiceError(404, "vehicle", f"no profile score for {vehicle!r}")
+        return state
 
     def junction_state(self, jid: str) -> dict:
         model = self.junctions[jid]
