@@ -11,25 +11,28 @@ the stop line is replaced by a new one, so auctions keep happening):
 2. unpaced: sustained requests/s and vehicle observations/s;
 3. the same batches decided by the same controller in this process (no HTTP): p50/p99 [ms];
 4. heavy neighbour: a second area (the same junction model) posts batches of
-   ``--heavy-vehicles`` (2,000) vehicles back to back from another thread, a dense city
+   ``--heavy-vehicles`` (2,000) vehicles back to back from another process, a dense city
    (rows of vehicles 8 m apart, rows 20 m apart, all moving) around the crossing, while the
-   small area is paced as in 1: the small area's p99 [ms] and the heavy batches' times.
+   small area is paced as in 1: the small area's p99 [ms] and the heavy batches' times;
+5. the memory an area holds per tracked vehicle (tracemalloc, in this process).
 
 Bounded: every phase stops after ``--requests`` batches or ``--max-s`` seconds. Prints
 ``p99_ms=<float>`` (the median p99 of the paced repeats), ``batch2000_ms=<float>`` (median
 time to answer one heavy batch, as its client sees it) and last ``neighbour_p99_ms=<float>``.
 
-    python tools/bench_service.py [--rate 200] [--requests 2000] [--repeats 3]
+    python tools/bench_service.py [--rate 200] [--requests 2000] [--repeats 3] [--area-processes]
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import multiprocessing
 import statistics
 import tempfile
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -38,9 +41,12 @@ from gameplan_sumo.behavior import BehaviorConfig, context_for
 from gameplan_sumo.control import ControlConfig, StrategyContext, strategy_factory
 from gameplan_sumo.model.seeds import SeedPlan
 from gameplan_sumo.model.snapshot import Snapshot
+from gameplan_sumo.service.building import build_area
 from gameplan_sumo.service.client import ServiceClient
 from gameplan_sumo.service.process import service_process
 from gameplan_sumo.service.remote import registration_for
+from gameplan_sumo.service.schema import Registration
+from gameplan_sumo.service.settings import ServiceSettings
 from gameplan_sumo.service.wire import snapshot_to_vehicles
 from gameplan_sumo.sumo.netread import load_network_model
 from gameplan_sumo.sumo.networks import build_network
@@ -189,6 +195,27 @@ def heavy_neighbour(url: str, snaps, args) -> tuple[list[float], list[float], li
     return small, heavy, heavy_decide
 
 
+def bytes_per_vehicle(snaps, vehicles: int) -> float:
+    """Memory an area (gameplan) holds per tracked vehicle after 20 batches of a city of
+    ``vehicles`` [bytes], traced by tracemalloc, in this process."""
+    registration = Registration.model_validate(registration_for("gameplan", make_context(), 1, "m"))
+    bodies = [
+        json.dumps({"area": "m", "time_s": k * STEP_S, "complete": True,
+                    "vehicles": city(snaps[k], k, vehicles)}).encode()
+        for k in range(20)
+    ]  # fmt: skip
+    gc.collect()
+    tracemalloc.start()
+    base = tracemalloc.get_traced_memory()[0]
+    area = build_area(registration, "m", ServiceSettings(), None)
+    for body in bodies:
+        area.observe_body(body, vehicles)
+    gc.collect()
+    held = tracemalloc.get_traced_memory()[0] - base
+    tracemalloc.stop()
+    return held / vehicles
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rate", type=float, default=200.0, help="paced requests/s")
@@ -248,6 +275,10 @@ def main() -> None:
         f"heavy neighbour: {len(heavy)} batches of {args.heavy_vehicles} vehicles, answered in"
         f" p50 {h_p50:.1f} ms p99 {h_p99:.1f} ms (decide() p50 "
         f"{statistics.median(heavy_decide):.1f} ms); small area p50 {n_p50:.3f} ms"
+    )
+    per_vehicle = [bytes_per_vehicle(snaps, n) for n in (500, 2000)]
+    print(
+        f"memory per tracked vehicle: {per_vehicle[0]:.0f} B (500), {per_vehicle[1]:.0f} B (2,000)"
     )
     print(f"p99_ms={med[1]:.3f}")
     print(f"batch2000_ms={h_p50:.3f}")
