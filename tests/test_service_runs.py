@@ -18,7 +18,7 @@ from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
 from gameplan_sumo.service.outage import ServiceOutage
-from gameplan_sumo.service.process import ServiceProcess
+from gameplan_sumo.service.process import ServiceProcess, free_port
 
 from .test_service import send
 
@@ -100,3 +100,15 @@ def test_a_run_survives_a_server_restart_and_records_the_outage(server, tmp_path
     assert figures["service_outage_s"] > 0.5
     assert figures["vehicles_arrived"] > 0 and figures["auctions"] > 0
     assert send(server.url, "GET", "/v1/areas")[1]["areas"] == []
+
+
+def test_an_unreachable_service_ends_the_run_with_one_clear_line(tmp_path):
+    url = f"http://127.0.0.1:{free_port()}"  # nothing listens there
+    result = CliRunner().invoke(
+        main, args(tmp_path / "run", 2, "--set", "duration_s=20", "--decision-service", url)
+    )
+    assert result.exit_code not in (0, None) and "Traceback" not in result.output
+    (line,) = [x for x in result.output.splitlines() if x.strip()]
+    assert line.startswith(f"error: run failed: decision service {url}: POST /v1/areas:")
+    assert (tmp_path / "run" / "error.json").exists()
+    assert not (tmp_path / "run" / "summary.json").exists()

@@ -1,7 +1,10 @@
 """The decision service: the junction controller as an HTTP/JSON microservice.
 
 One more adapter over the pure core: it builds the same controller a simulation builds
-(``gameplan_sumo.control``) and feeds it observations instead of SUMO snapshots. ``app``
-is the API, ``state`` and ``registry`` its bounded in-memory state, ``client`` the run
-loop's controller that asks a service, ``wire`` the JSON shapes both share.
+(``gameplan_sumo.control``) and feeds it observations instead of SUMO snapshots. ``app`` is
+the API (``guard`` its front door, ``errors`` its problem documents, ``openapi`` its
+document), ``registry`` the areas with their owners and leases, ``state`` an area's bounded
+in-memory state, ``decisions`` and ``workers`` where decisions run, ``server`` and
+``transport`` how it is served; ``client`` and ``remote`` the run loop's side, ``wire`` the
+JSON shapes both share. The contract: docs/service.md.
 """
