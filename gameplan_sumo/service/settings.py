@@ -41,7 +41,7 @@ class ServiceSettings(BaseModel):
     #: finishes and is kept (the same batch again then gets its answer).
     decision_deadline_s: float = Field(2.0, gt=0, le=600)
     #: Each area's controller in a worker process of its own: a heavy area then never
-    #: holds up the others (costs a process, ~100 MB, per area).
+    #: holds up the others (costs a process, ~135 MB and 2 s to start, per area).
     area_processes: bool = False
     #: Threads that run decisions (one area's decisions never run in parallel).
     decision_workers: int = Field(2, ge=1, le=64)

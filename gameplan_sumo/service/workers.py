@@ -10,6 +10,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import multiprocessing
+import os
 
 from .building import NetworkReader, build_area
 from .errors import ServiceError
@@ -19,6 +20,10 @@ from .settings import ServiceSettings
 log = logging.getLogger("gameplan_sumo.service")
 #: Seconds to wait for a new worker to build its area.
 START_S = 60.0
+#: A worker whose batches reach this many vehicles lowers its own CPU priority by
+#: ``HEAVY_NICE`` (once): on a busy machine light areas then get the cores first.
+HEAVY_VEHICLES = 500
+HEAVY_NICE = 10
 
 
 def _worker(conn, settings_json: str, reg_json: str, area_id: str, reader) -> None:
@@ -31,6 +36,7 @@ def _worker(conn, settings_json: str, reg_json: str, area_id: str, reader) -> No
         return
     lanes = {jid: list(j.incoming_lanes) for jid, j in area.junctions.items()}
     conn.send(("ok", lanes))
+    niced = False
     while True:
         try:
             op, args = conn.recv()
@@ -39,6 +45,9 @@ def _worker(conn, settings_json: str, reg_json: str, area_id: str, reader) -> No
         try:
             if op == "observe":
                 result = area.observe_body(*args)
+                if not niced and result[1] >= HEAVY_VEHICLES and hasattr(os, "nice"):
+                    os.nice(HEAVY_NICE)
+                    niced = True
             elif op == "defect":
                 result = area.defect(DefectionReport.model_validate_json(args[0]))
             else:
