@@ -161,3 +161,25 @@ def test_openapi_describes_every_field_and_the_security_schemes():
     assert schemes["HTTPBearer"]["scheme"] == "bearer" and schemes["APIKeyHeader"]["in"] == "header"
     observe = doc["paths"]["/v1/observations"]["post"]
     assert {"HTTPBearer": []} in observe["security"] and "401" in observe["responses"]
+
+
+def test_the_area_a_batch_names_first_is_read_without_the_rest():
+    from gameplan_sumo.service.parsing import area_named
+
+    assert area_named(b'{"area": "x\\"y", "time_s": 1}') == 'x"y'
+    assert area_named(b'{"time_s": 1, "area": "x"}') is None  # then the whole batch is read
+    assert area_named(b'{"vehicles": [{"area": "victim"}], "area": "x"}') is None
+
+
+def test_an_area_refuses_a_batch_naming_another():
+    from gameplan_sumo.service.building import build_area
+    from gameplan_sumo.service.errors import ServiceError
+    from gameplan_sumo.service.settings import ServiceSettings
+
+    from .test_service import registration
+
+    area = build_area(Registration.model_validate(registration()), "x", ServiceSettings(), None)
+    body = b'{"area": "x", "time_s": 1, "vehicles": [], "area": "other"}'  # the last one counts
+    with pytest.raises(ServiceError) as refused:
+        area.observe_body(body, 10)
+    assert (refused.value.status, refused.value.field) == (422, "area")
