@@ -1,5 +1,6 @@
 """The decision service against a real server process on 127.0.0.1: the API round trip,
-repeated and out-of-order observations, expiry, defections, auth and the bind rule.
+repeated and out-of-order observations, expiry, defections, auth and the bind rule, the Host
+check, read timeouts and the connection cap.
 
 ``fresh`` creates an area anew (deleting the module's earlier one) and keeps its key in
 ``KEYS``; ``send`` sends it as ``X-Area-Key`` for the area a body or path names."""
@@ -8,12 +9,15 @@ from __future__ import annotations
 
 import http.client
 import json
+import socket
 import subprocess
 import sys
+import time
 from urllib.parse import urlsplit
 
 import pytest
 
+from gameplan_sumo.service.client import ServiceClient
 from gameplan_sumo.service.process import service_process
 
 #: A two-approach crossing, explicit: N2X_0 -> X2S (link 0) crosses W2X_0 -> X2E (link 1).
@@ -224,3 +228,44 @@ def test_binding_beyond_loopback_needs_a_token():
     cmd = [sys.executable, "-m", "gameplan_sumo.cli", "serve", "--host", "0.0.0.0", "--port", "9"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "token-file" in proc.stderr
+
+
+def test_a_foreign_host_header_is_refused_on_loopback(url):
+    port = int(url.rsplit(":", 1)[1])
+    for host, status in (("evil.example", 421), (f"127.0.0.1:{port}", 200), ("localhost", 200)):
+        with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
+            s.sendall(
+                f"GET /healthz HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n".encode()
+            )
+            assert s.recv(64).split()[1] == str(status).encode(), host
+
+
+def test_slow_headers_and_bodies_are_cut_off(url):  # read_timeout_s 1 s
+    port = int(url.rsplit(":", 1)[1])
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        started = time.monotonic()
+        s.sendall(b"POST /v1/areas HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # never finished
+        assert s.recv(1024) == b"" and time.monotonic() - started < 5  # closed
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        s.sendall(
+            b"POST /v1/areas HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json"
+            b'\r\nContent-Length: 100\r\n\r\n{"area": '
+        )
+        assert s.recv(64).split()[1] == b"408"
+
+
+def test_connections_beyond_the_cap_get_503(url):  # max_connections 8
+    port = int(url.rsplit(":", 1)[1])
+    idle = [socket.create_connection(("127.0.0.1", port), timeout=5) for _ in range(8)]
+    try:
+        time.sleep(0.2)
+        with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
+            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
+            assert s.recv(64).split()[1] == b"503"
+    finally:
+        for s in idle:
+            s.close()
+    time.sleep(0.2)
+    client = ServiceClient(url)
+    assert client.request("GET", "/healthz")["status"] == "ok"
+    client.close()

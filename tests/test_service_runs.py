@@ -88,7 +88,7 @@ def test_a_run_survives_a_server_restart_and_records_the_outage(server, tmp_path
     while True:  # kill the server once the run is well under way
         assert proc.poll() is None and time.monotonic() < deadline, "the run never got going"
         areas = send(server.url, "GET", "/v1/areas")[1]["areas"]
-        if areas and (areas[0]["last_time_s"] or 0) > 60:
+        if areas and (areas[0]["last_time_s"] or 0) > 40:
             break
         time.sleep(0.05)
     server.kill()

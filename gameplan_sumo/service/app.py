@@ -147,7 +147,13 @@ def create_app(
         loop = asyncio.get_running_loop()
         return await loop.run_in_executor(decisions.pool, areas.build, reg, area_id)
 
-    def created(area, reg: Registration, key: str, status: int) -> JSONResponse:
+    def created(area, reg: Registration, key: str | None, status: int) -> JSONResponse:
+        """Add the built ``area`` (closing it if refused) and answer with its key."""
+        try:
+            key = areas.add(area, reg, key)
+        except BaseException:
+            area.close()  # an area in a worker process: end the worker
+            raise
         body = {
             "area": area.id,
             "key": key,
@@ -169,7 +175,7 @@ def create_app(
         if area_id in areas.entries:
             raise ServiceError(409, "area", f"{area_id!r} exists", "area-exists")
         area = await build(registration, area_id)
-        return created(area, registration, areas.add(area, registration), 201)
+        return created(area, registration, None, 201)
 
     @v1.get("/v1/areas", responses={200: {"model": AreaList}})
     async def list_areas() -> dict:
@@ -191,7 +197,7 @@ def create_app(
             raise ServiceError(422, "area", f"must be {area_id!r} or left out (the path's id)")
         areas.check_owner(area_id, key)
         area = await build(registration, area_id)
-        return created(area, registration, areas.add(area, registration, key), 200)
+        return created(area, registration, key, 200)
 
     @v1.post("/v1/areas/{area_id}/reset", responses={200: {"model": RegistrationAnswer}})
     async def reset_area(
@@ -200,7 +206,7 @@ def create_app(
         """Rebuild the owner's area from its registration (after a failure, or to start over)."""
         registration = areas.check_owner(area_id, key).registration
         area = await build(registration, area_id)
-        return created(area, registration, areas.add(area, registration, key), 200)
+        return created(area, registration, key, 200)
 
     @v1.delete("/v1/areas/{area_id}")
     async def remove_area(area_id: str = AreaPath, key: str | None = Security(area_key)) -> dict:
