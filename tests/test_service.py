@@ -269,3 +269,21 @@ def test_connections_beyond_the_cap_get_503(url):  # max_connections 8
     client = ServiceClient(url)
     assert client.request("GET", "/healthz")["status"] == "ok"
     client.close()
+
+
+def test_a_foreign_client_cannot_post_to_replace_or_delete_an_area(url):
+    owner = fresh(url, area="owned")
+    before = send(url, "GET", "/v1/areas/owned")[1]
+    attempts = [
+        ("POST", "/v1/observations", {"area": "owned", "time_s": 1.0, "vehicles": []}),
+        ("PUT", "/v1/areas/owned", registration(area=None)),
+        ("POST", "/v1/areas/owned/reset", None),
+        ("DELETE", "/v1/areas/owned", None),
+    ]
+    for method, path, body in attempts:
+        for foreign in ("", "a-stolen-guess-0123456789"):
+            status, error, _ = call(url, method, path, body, key=foreign or None)
+            assert (status, error["code"]) == (403, "not-owner"), (method, path)
+    assert send(url, "GET", "/v1/areas/owned")[1]["last_time_s"] == before["last_time_s"]
+    assert call(url, "DELETE", "/v1/areas/owned", key=owner["key"])[0] == 200
+    del KEYS["owned"]
