@@ -244,10 +244,11 @@ def test_areas_in_worker_processes_answer_as_in_process_ones(served):
             if where == apart:  # a worker that dies marks its area failed
                 app.state.areas.entries["twin"].area.proc.kill()
                 app.state.areas.entries["twin"].area.proc.join(5)
+                assert call(apart, "GET", "/healthz")[1]["failed_areas"] == ["twin"]
+                assert call(apart, "GET", "/v1/areas/twin")[1]["status"] == "failed"
                 body = batch("twin", 9.0)
                 status, error, _ = call(apart, "POST", "/v1/observations", body, key=area["key"])
-                assert (status, error["code"]) == (500, "internal")
-                assert call(apart, "GET", "/healthz")[1]["failed_areas"] == ["twin"]
+                assert (status, error["code"]) == (409, "area-failed")
                 assert call(apart, "POST", "/v1/areas/twin/reset", key=area["key"])[0] == 200
                 assert call(apart, "POST", "/v1/observations", body, key=area["key"])[0] == 200
             call(where, "DELETE", "/v1/areas/twin", key=area["key"])

@@ -82,7 +82,7 @@ class AreaProcess:
         self.proc.start()
         child.close()
         self.turn = asyncio.Lock()
-        self.failed: str | None = None
+        self._failed: str | None = None
         self.last_time_s: float | None = None
         self.vehicles: range = range(0)  # stands for the tracked vehicles (their count)
         if not self.conn.poll(START_S):
@@ -94,6 +94,14 @@ class AreaProcess:
             raise ServiceError(*reply[1])
         self.junctions = {jid: _Junction(lanes) for jid, lanes in reply[1].items()}
 
+    @property
+    def failed(self) -> str | None:
+        """Why the area failed (its controller raised, or its worker ended); None if not."""
+        if self._failed is None and not self.proc.is_alive():
+            self._failed = "failed: its worker process ended"
+            log.error("area %r: its worker ended (exit code %s)", self.id, self.proc.exitcode)
+        return self._failed
+
     def _call(self, op: str, *args):
         if self.failed and op != "junction":
             raise ServiceError(
@@ -103,14 +111,13 @@ class AreaProcess:
             self.conn.send((op, args))
             kind, payload, tracked, self.last_time_s, failed = self.conn.recv()
         except (EOFError, OSError):
-            self.failed = "failed: its worker process ended"
-            log.error(
-                "area %r: its worker process ended (exit code %s)", self.id, self.proc.exitcode
-            )
+            self.proc.join(1)
+            if self.failed is None:  # the pipe broke while the worker lives on
+                self._failed = "failed: its worker does not answer"
             raise ServiceError(
                 500, "area", "the area's worker ended; it is marked failed"
             ) from None
-        self.vehicles, self.failed = range(tracked), failed
+        self.vehicles, self._failed = range(tracked), failed
         if kind == "error":
             raise ServiceError(*payload)
         return payload
