@@ -125,6 +125,7 @@ def run(
     from ..run import run as run_prepared
     from ..run.files import ERROR, SUMMARY
     from ..run.identity import default_run_folder
+    from ..service.client import ServiceCallError
     from ..sumo.backend import SumoStartError
 
     scn = load(scenario, overrides, strategy=strategy, seed=seed)
@@ -166,7 +167,7 @@ def run(
 
     remote = {}
     if decision_service:
-        from ..service.client import ServiceControllerFactory
+        from ..service.remote import ServiceControllerFactory
 
         remote["make_controller"] = ServiceControllerFactory(decision_service, scn.seed)
     try:
@@ -188,9 +189,15 @@ def run(
     except SumoStartError as exc:
         bar.close()
         fail(str(exc), EXIT_RUN_FAILED if attach_port is not None else 2)
+    except ServiceCallError as exc:
+        bar.close()
+        fail(f"run failed: {exc}; details in {out / ERROR}", EXIT_RUN_FAILED)
     except Exception as exc:  # noqa: BLE001 - any simulation failure: say it, keep error.json
         bar.close()
         fail(f"run failed ({type(exc).__name__}: {exc}); details in {out / ERROR}", EXIT_RUN_FAILED)
+    finally:
+        if remote:
+            remote["make_controller"].close()  # delete the run's area
     bar.close()
     if shown_wait and sys.stderr.isatty():
         click.echo(err=True)  # end the countdown's line

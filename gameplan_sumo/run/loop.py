@@ -66,7 +66,7 @@ from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
 from .ssm import read_conflicts, safety_figures, serious
 from .stops import StopCounter
-from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000
+from .summary import EpisodeFigures, RunSummary, TripFigures, per_1000, service_section
 
 ProgressCallback = Callable[[float, float], None]
 #: Builds a run's controller from the strategy name and its context (None: SUMO's own rules).
@@ -352,4 +352,5 @@ def _summarise(
         control=control,
         safety=safety,
         scenario_digest=scenario_digest(s, prep.net_path),
+        service=service_section(controller),
     )

@@ -1,22 +1,33 @@
 """Request and answer bodies of the decision service (pydantic v2, strict: unknown fields,
-non-finite numbers and out-of-range values are rejected with the field's name).
-
-Units: positions [m] in the network's coordinates, speeds [m/s], headings [deg, SUMO's
-angle: 0 = north, clockwise], times [s] on the client's clock.
-"""
+non-finite numbers and out-of-range values are rejected with the field's name). Units:
+positions [m] in the network's coordinates, speeds [m/s], headings [deg, SUMO's angle: 0 =
+north, clockwise], times [s] on the client's clock."""
 
 from __future__ import annotations
 
 import dataclasses
+import typing
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints, create_model
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints, create_model
 
 from ..behavior import BehaviorConfig
 from ..control import ControlConfig
+from ..model.ranges import RANGES
+from .descriptions import dataclass_comments, describe
 from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
 
-STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, use_attribute_docstrings=True)
+DOCUMENTED = ConfigDict(use_attribute_docstrings=True)
+
+
+def _whole(value: object) -> object:
+    """A float with no fraction counts as an integer (as JSON Schema has it): 3.0 -> 3."""
+    return int(value) if isinstance(value, float) and value.is_integer() else value
+
+
+#: An integer; ``3.0`` is one too (JSON Schema's ``integer``), ``"3"`` is not.
+Int = Annotated[int, BeforeValidator(_whole)]
 
 #: An id as SUMO writes them: 1-128 printable characters.
 Id = Annotated[str, StringConstraints(min_length=1, max_length=128, pattern=r"^[^\x00-\x1f]+$")]
@@ -26,48 +37,33 @@ LaneId = Annotated[
 ]
 OptionalId = Annotated[str, StringConstraints(max_length=128, pattern=r"^[^\x00-\x1f]*$")]
 Indicator = Literal["overtaking", "overspeeding", "closeness_trend", "lane_change", "weaving"]
-#: Ranges of the settings (the scenario checks' ranges, with upper bounds); a setting not
-#: listed here is a number in [-1e9, 1e9] or a string checked when the controller is built.
-RANGES: dict[str, dict[str, float]] = {
-    "zone_length_m": {"gt": 0, "le": 1000},
-    "stop_before_end_m": {"ge": 0, "le": 100},
-    "watchdog_s": {"gt": 0, "le": 3600},
-    "yield_speed_factor": {"gt": 0, "le": 1},
-    "min_yield_speed_m_s": {"ge": 0, "le": 100},
-    "merge_gap_s": {"ge": 0, "le": 60},
-    "clearance_margin_s": {"ge": 0, "le": 60},
-    "wallet_min": {"ge": 0, "le": 1e9},
-    "wallet_max": {"ge": 0, "le": 1e9},
-    "bid_share": {"gt": 0, "le": 1},
-    "subsidy_per_s": {"ge": 0, "le": 1e6},
-    "window_s": {"gt": 0, "le": 60},
-    "radius_m": {"gt": 0, "le": 1000},
-    "smoothing_s": {"ge": 0, "le": 60},
-    "closeness_noise_per_s": {"ge": 0, "le": 100},
-    "overspeed_threshold": {"ge": 0, "le": 100},
-    "weights": {"ge": 0, "le": 1e6},
-    "scales": {"gt": 0, "le": 1e6},
-}
 
 
-def _settings_model(config_class: type, doc: str) -> type[BaseModel]:
-    """A strict model with the fields, defaults and units of a settings dataclass."""
+def _settings_model(config_class: type, section: str, doc: str) -> type[BaseModel]:
+    """A strict model with the fields, defaults and ranges (``model.ranges``, the ones the
+    scenario checks use) of a settings dataclass."""
     defaults = config_class()
+    hints = typing.get_type_hints(config_class)
+    comments = dataclass_comments(config_class)
     fields: dict = {}
     for f in dataclasses.fields(config_class):
         default = getattr(defaults, f.name)
-        limits = RANGES.get(f.name, {"ge": -1e9, "le": 1e9})
-        if isinstance(default, bool):
-            kind: object = bool
-        elif isinstance(default, int | float):
-            kind = Annotated[type(default), Field(**limits)]
+        limits = RANGES[section].get(f.name, {})
+        if typing.get_origin(hints[f.name]) is Literal:
+            kind: object = hints[f.name]
+        elif isinstance(default, bool):
+            kind = bool
+        elif isinstance(default, int):
+            kind = Annotated[int, Field(**limits), BeforeValidator(_whole)]
+        elif isinstance(default, float):
+            kind = Annotated[float, Field(**limits)]
         elif isinstance(default, str):
             kind = Id
         elif isinstance(default, dict):
             kind = dict[Indicator, Annotated[float, Field(**limits)]]
         else:  # pragma: no cover - a new kind of setting needs a rule here
             raise TypeError(f"{config_class.__name__}.{f.name}: unsupported setting type")
-        fields[f.name] = (kind, default)
+        fields[f.name] = (kind, Field(default, description=comments.get(f.name)))
     return create_model(
         config_class.__name__.replace("Config", "Settings"),
         __config__=STRICT,
@@ -77,10 +73,14 @@ def _settings_model(config_class: type, doc: str) -> type[BaseModel]:
 
 
 ControlSettings = _settings_model(
-    ControlConfig, "The scenario's ``control:`` section (same names, units and defaults)."
+    ControlConfig,
+    "control",
+    "The scenario's ``control:`` section (same names, units and defaults).",
 )
 BehaviorSettings = _settings_model(
-    BehaviorConfig, "The scenario's ``behavior:`` section (same names, units and defaults)."
+    BehaviorConfig,
+    "behavior",
+    "The scenario's ``behavior:`` section (same names, units and defaults).",
 )
 
 
@@ -88,10 +88,10 @@ class LaneSpec(BaseModel):
     model_config = STRICT
     id: LaneId
     length_m: float = Field(gt=0, le=100_000)
-    #: Traffic that yields by slowing, never stopped (a roundabout's ring, a main road).
     flowing: bool = False
-    #: The major road of a priority junction (flows under ``control.priority: flow``).
+    """Traffic that yields by slowing, never stopped (a roundabout's ring, a main road)."""
     major: bool = False
+    """The major road of a priority junction (flows under ``control.priority: flow``)."""
 
 
 class FeederSpec(BaseModel):
@@ -99,13 +99,13 @@ class FeederSpec(BaseModel):
 
     model_config = STRICT
     lane: LaneId
-    #: The short incoming lane it leads onto.
     feeds: LaneId
+    """The short incoming lane it leads onto."""
     length_m: float = Field(gt=0, le=100_000)
-    #: Distance from its end to the junction's stop line [m].
     beyond_m: float = Field(ge=0, le=100_000)
-    #: The node between it and the short lane.
+    """Distance from its end to the junction's stop line [m]."""
     via_node: OptionalId = ""
+    """The node between it and the short lane."""
 
 
 class UpstreamSpec(BaseModel):
@@ -113,14 +113,14 @@ class UpstreamSpec(BaseModel):
 
     model_config = STRICT
     lane: Id
-    #: The incoming lane it leads to.
     toward: LaneId
-    #: The edge a vehicle on it takes next on its way there.
+    """The incoming lane it leads to."""
     next_edge: Id
-    #: Its length [m] (0 for an internal lane).
+    """The edge a vehicle on it takes next on its way there."""
     length_m: float = Field(ge=0, le=100_000)
-    #: Distance from its end to the stop line [m].
+    """Its length [m] (0 for an internal lane)."""
     beyond_m: float = Field(ge=0, le=100_000)
+    """Distance from its end to the stop line [m]."""
 
 
 class PathLaneSpec(BaseModel):
@@ -128,18 +128,20 @@ class PathLaneSpec(BaseModel):
 
     model_config = STRICT
     lane: Id
-    link: int = Field(ge=0, le=100_000)
-    #: Distance of its start from the start of the path [m].
+    link: Int = Field(ge=0, le=100_000)
     offset_m: float = Field(ge=0, le=100_000)
+    """Distance of its start from the start of the path [m]."""
+
+
+LinkPairs = list[Annotated[list[float], Field(min_length=2, max_length=2)]]
 
 
 class CrossingSpec(BaseModel):
-    """Two crossing movements: a vehicle on ``a`` blocks ``b`` from ``at_m`` along its path
-    (its front there) until its rear is ``clear_m`` along it (default: ``at_m`` + 2 m)."""
+    """Two crossing movements: a vehicle on ``a`` blocks ``b`` from ``at_m`` to ``clear_m``."""
 
     model_config = STRICT
-    a: int = Field(ge=0, le=100_000)
-    b: int = Field(ge=0, le=100_000)
+    a: Int = Field(ge=0, le=100_000)
+    b: Int = Field(ge=0, le=100_000)
     at_m: float = Field(ge=0, le=100_000)
     clear_m: float | None = Field(None, ge=0, le=100_000)
 
@@ -148,12 +150,12 @@ class LinkSpec(BaseModel):
     """One movement (SUMO link) from an incoming lane onto an outgoing edge."""
 
     model_config = STRICT
-    index: int = Field(ge=0, le=100_000)
+    index: Int = Field(ge=0, le=100_000)
     from_lane: LaneId
     to_edge: Id
     to_lane: OptionalId = ""
-    #: First internal lane (``:<junction>_<link>_<lane>``); '' if the model has none.
     via_lane: OptionalId = ""
+    """First internal lane (``:<junction>_<link>_<lane>``); '' if the model has none."""
     direction: Annotated[str, StringConstraints(max_length=4)] = "s"
     state: Annotated[str, StringConstraints(max_length=4)] = "m"
 
@@ -167,26 +169,18 @@ class JunctionSpec(BaseModel):
     incoming_lanes: list[LaneSpec] = Field(min_length=1, max_length=256)
     outgoing_edges: list[Id] = Field(default=[], max_length=256)
     links: list[LinkSpec] = Field(default=[], max_length=4096)
-    #: Link index pairs that cross or merge (either order; stored both ways).
-    conflicts: list[Annotated[list[int], Field(min_length=2, max_length=2)]] = Field(
+    conflicts: list[Annotated[list[Int], Field(min_length=2, max_length=2)]] = Field(
         default=[], max_length=100_000
     )
+    """Link index pairs that cross or merge (either order; stored both ways)."""
     feeders: list[FeederSpec] = Field(default=[], max_length=1024)
     upstream: list[UpstreamSpec] = Field(default=[], max_length=10_000)
-    #: The internal lanes of each movement's path, and each path's length [m] by link index.
     path_lanes: list[PathLaneSpec] = Field(default=[], max_length=20_000)
-    path_length_m: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
-        default=[], max_length=4096
-    )
+    """The internal lanes of each movement's path, and each path's length [m] by link index."""
+    path_length_m: LinkPairs = Field(default=[], max_length=4096)
     crossings: list[CrossingSpec] = Field(default=[], max_length=100_000)
-    #: [link, the lowest speed limit on its path through the box, m/s].
-    path_speed_m_s: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
-        default=[], max_length=4096
-    )
-    #: [link, where along its path a vehicle may wait inside the box, m].
-    internal_stops: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
-        default=[], max_length=4096
-    )
+    path_speed_m_s: LinkPairs = Field(default=[], max_length=4096)
+    internal_stops: LinkPairs = Field(default=[], max_length=4096)
 
 
 class Registration(BaseModel):
@@ -195,27 +189,25 @@ class Registration(BaseModel):
     ``junction_ids`` or an explicit ``junctions`` model (with ``lane_speed_m_s``)."""
 
     model_config = STRICT
-    #: Area id (default: the first junction id); observations name it.
     area: Id | None = None
-    #: Replace an existing area of that id (its state is dropped).
-    replace: bool = False
+    """Area id (refused with 409 if taken; left out: the server issues one)."""
     strategy: Id = "gameplan"
-    #: The scenario seed: the controller draws from its ``control`` stream.
-    seed: int = Field(1, ge=0, le=2**63 - 1)
-    #: Interval between observations [s] (the profiles' time step).
+    seed: Int = Field(1, ge=0, le=2**63 - 1)
+    """The scenario seed: the controller draws from its ``control`` stream."""
     step_length_s: float = Field(0.5, ge=0.05, le=10)
+    """Interval between observations [s] (the profiles' time step)."""
     concurrent: bool = True
     control: ControlSettings = ControlSettings()  # type: ignore[valid-type]
     behavior: BehaviorSettings = BehaviorSettings()  # type: ignore[valid-type]
     net_file: Annotated[str, StringConstraints(min_length=1, max_length=4096)] | None = None
     junction_ids: list[Id] | None = Field(None, min_length=1, max_length=MAX_JUNCTIONS_CAP)
-    #: Speed limit on every lane instead of the map's [m/s] (``net_file`` only).
     speed_limit_m_s: float | None = Field(None, gt=0, le=200)
+    """Speed limit on every lane instead of the map's [m/s] (``net_file`` only)."""
     junctions: list[JunctionSpec] | None = Field(None, min_length=1, max_length=MAX_JUNCTIONS_CAP)
-    #: Speed limit per lane [m/s]: map data for the profiles (explicit model).
     lane_speed_m_s: dict[Id, Annotated[float, Field(gt=0, le=200)]] = Field(
         default={}, max_length=200_000
     )
+    """Speed limit per lane [m/s]: map data for the profiles (explicit model)."""
 
 
 class VehicleObservation(BaseModel):
@@ -225,18 +217,16 @@ class VehicleObservation(BaseModel):
     y_m: float = Field(ge=-1e7, le=1e7)
     speed_m_s: float = Field(ge=0, le=150)
     heading_deg: float = Field(ge=-360, le=360)
-    #: The lane it is on: an incoming lane of a junction model, an internal lane
-    #: ``:<junction>_…`` while crossing, or any other lane id.
     lane: Id
-    #: Distance from the lane's start [m].
+    """The lane it is on: an incoming lane of a junction model, an internal lane ``:<junction>_…`` while crossing, or any other lane id."""
     lane_pos_m: float = Field(ge=0, le=100_000)
-    #: Intended movement: the next edge of its route ('' at its last edge or unknown).
+    """Distance from the lane's start [m]."""
     next_edge: OptionalId = ""
-    #: The edge of its route after ``next_edge`` ('' when unknown): its turn at a junction
-    #: just beyond an approach too short to stop on.
+    """Intended movement: the next edge of its route ('' at its last edge or unknown)."""
     after_next_edge: OptionalId = ""
-    #: Its length [m] (SUMO's default car when not measured).
+    """The edge of its route after ``next_edge`` ('' when unknown): its turn at a junction just beyond an approach too short to stop on."""
     length_m: float = Field(5.0, gt=0, le=100)
+    """Its length [m] (SUMO's default car when not measured)."""
 
 
 class ObservationBatch(BaseModel):
@@ -259,14 +249,16 @@ class DefectionReport(BaseModel):
     area: Id
     junction: Id
     vehicle: Id
-    #: Its movement (link index), if known.
-    link: int | None = Field(None, ge=0, le=100_000)
+    link: Annotated[int, Field(ge=0, le=100_000), BeforeValidator(_whole)] | None = None
+    """Its movement (link index), if known."""
     time_s: float = Field(ge=0, le=1e9)
 
 
 class CommandOut(BaseModel):
     """A vehicle command: ``hold`` (stop on ``edge``/``lane_index`` at ``pos_m``),
     ``release``, ``set_speed`` (negative: back to the vehicle's own), ``set_speed_mode``."""
+
+    model_config = DOCUMENTED
 
     kind: Literal["hold", "release", "set_speed", "set_speed_mode"]
     vehicle: str
@@ -278,6 +270,7 @@ class CommandOut(BaseModel):
 
 
 class AuctionOut(BaseModel):
+    model_config = DOCUMENTED
     auction_id: int
     junction: str
     time_s: float
@@ -291,6 +284,7 @@ class AuctionOut(BaseModel):
 
 
 class ReleaseOut(BaseModel):
+    model_config = DOCUMENTED
     auction_id: int
     junction: str
     vehicle: str
@@ -299,6 +293,7 @@ class ReleaseOut(BaseModel):
 
 
 class EntryOut(BaseModel):
+    model_config = DOCUMENTED
     junction: str
     vehicle: str
     how: Literal["released", "forced", "defected", "unheld"]
@@ -307,51 +302,99 @@ class EntryOut(BaseModel):
 
 
 class JunctionDecision(BaseModel):
+    model_config = DOCUMENTED
     auction_id: int
-    #: Vehicles still waiting, first to go first.
     turn_order: list[str]
+    """Vehicles still waiting, first to go first."""
     held_agents: list[str]
 
 
 class VehicleDecision(BaseModel):
+    model_config = DOCUMENTED
     junction: str
     decision: Literal["hold", "go"]
 
 
 class ObservationAnswer(BaseModel):
+    model_config = DOCUMENTED
     area: str
     time_s: float
-    #: ``applied``, or ``repeated``: the same batch as the last one, answered as before.
     status: Literal["applied", "repeated"]
+    """``applied``, or ``repeated``: the same batch as the last one, answered as before."""
     junctions: dict[str, JunctionDecision]
     vehicles: dict[str, VehicleDecision]
     commands: list[CommandOut]
     auctions: list[AuctionOut]
     releases: list[ReleaseOut]
     entries: list[EntryOut]
-    #: Vehicles forgotten at this step (not reported for ``vehicle_expiry_s``).
     expired: list[str]
+    """Vehicles forgotten at this step (not reported for ``vehicle_expiry_s``)."""
     tracked_vehicles: int
     decide_ms: float
 
 
 class DefectionAnswer(BaseModel):
+    model_config = DOCUMENTED
     junction: str
     state: JunctionDecision
     entries: list[EntryOut]
 
 
 class RegistrationAnswer(BaseModel):
+    model_config = DOCUMENTED
     area: str
+    key: str
+    """The area key: send it as ``X-Area-Key`` to post to, replace, reset or delete the area."""
+    lease_s: float
+    """The area is dropped after this long without traffic [s]."""
     strategy: str
     seed: int
     junctions: list[str]
     incoming_lanes: int
 
 
-class ErrorAnswer(BaseModel):
-    #: The field (dotted path) or resource at fault, e.g. ``vehicles.3.speed_m_s``.
+class AreaState(BaseModel):
+    model_config = DOCUMENTED
+    area: str
+    strategy: str
+    seed: int
+    junctions: list[str]
+    status: Literal["ok", "failed"]
+    """``failed``: its controller raised; observations get 409 until its owner resets it."""
+    failure: str | None
+    last_time_s: float | None
+    """Time of the last observation applied [s] (None: none yet)."""
+    tracked_vehicles: int
+    lease_left_s: float
+    """Time until the area is dropped unless used [s]."""
+
+
+class AreaList(BaseModel):
+    model_config = DOCUMENTED
+    areas: list[AreaState]
+
+
+class Problem(BaseModel):
+    """An RFC 9457 problem document (``application/problem+json``)."""
+
+    model_config = DOCUMENTED
+
+    type: str
+    title: str
+    status: int
+    code: str
+    """Stable error code (``invalid``, ``not-owner``, ``time-order``, ``busy``, …)."""
     field: str
-    error: str
-    #: Every problem found, when there were several.
+    """The field (dotted path) or resource at fault, e.g. ``vehicles.3.speed_m_s``."""
+    detail: str
     errors: list[str] = []
+    """Every problem found, when there were several."""
+
+
+describe(
+    {
+        name: model
+        for name, model in list(globals().items())
+        if isinstance(model, type) and issubclass(model, BaseModel) and model is not BaseModel
+    }
+)
