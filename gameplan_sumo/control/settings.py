@@ -18,13 +18,14 @@ class ControlConfig:
     #: they get there about when their turn can come, not to stop there (control/pacing.py);
     #: ``off``: they drive up to their hold and wait there.
     pacing: Literal["off", "advisory"] = "off"
-    #: Pacing looks this far before the stop line for lane leads [m] (beyond the zone they
-    #: come after the whole turn order), keeps this margin to a conflicting vehicle's
-    #: clearing [s], slows by at most this much per second [m/s^2] and never advises a speed
-    #: below the last [m/s] (there it is held as without pacing).
+    #: Pacing looks this far before the stop line for lane leads [m] (beyond the control
+    #: zone they come after the whole turn order).
     pacing_lookahead_m: float = 150.0
+    #: A paced vehicle's slot keeps this margin after a conflicting vehicle has cleared [s].
     pacing_margin_s: float = 1.0
+    #: Pacing slows a vehicle by at most this much per second [m/s^2] (comfort).
     pacing_decel_m_s2: float = 1.5
+    #: Pacing never advises a speed below this [m/s]: there the vehicle is held as without.
     pacing_min_speed_m_s: float = 3.0
     #: Lead vehicles this close to the stop line are active agents [m]: the one control
     #: zone of the controller, the deadlock detector and profile evaluation.
