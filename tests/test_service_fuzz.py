@@ -55,7 +55,11 @@ def service_url(tmp_path_factory):
     token_file = tmp_path_factory.mktemp("svc-fuzz") / "token"
     token_file.write_text(TOKEN)
     token_file.chmod(0o600)
-    with service_process("--token-file", str(token_file)) as url:
+    # a loaded machine must not turn a valid case into 503 "past its deadline" (that path
+    # has its own test in test_service_areas.py)
+    config = token_file.parent / "service.yaml"
+    config.write_text("decision_deadline_s: 60\n")
+    with service_process("--token-file", str(token_file), "--config", str(config)) as url:
         fresh(url, token=TOKEN)
         fresh(url, area="scratch", token=TOKEN)
         yield url

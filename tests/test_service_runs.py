@@ -56,7 +56,11 @@ def finish(proc: subprocess.Popen, timeout_s: float = 240) -> str:
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    service = ServiceProcess(log=tmp_path_factory.mktemp("svc-runs") / "service.log")
+    folder = tmp_path_factory.mktemp("svc-runs")
+    # on a loaded machine a slow decision must not count as an outage here (a decision past
+    # its deadline has its own test in test_service_areas.py)
+    (folder / "service.yaml").write_text("decision_deadline_s: 60\n")
+    service = ServiceProcess("--config", str(folder / "service.yaml"), log=folder / "service.log")
     service.start()
     yield service
     service.stop()

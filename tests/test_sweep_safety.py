@@ -6,6 +6,7 @@ in the command."""
 from __future__ import annotations
 
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -175,12 +176,15 @@ def test_dry_run_of_ten_thousand_combinations(tmp_path):
         f"axes:\n  drivers.aggressive_share: {shares}\n  demand.veh_per_hour: {rates}\n",
         encoding="utf-8",
     )
-    start = time.monotonic()
-    result = cli("sweep", sweep, "--dry-run", timeout=120)
-    elapsed = time.monotonic() - start
+    # the work it does, as CPU time of the child processes: a bound, not a benchmark, and
+    # one a loaded machine's wall clock cannot break
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    result = cli("sweep", sweep, "--dry-run", timeout=300)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_s = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     assert result.returncode == 0, result.stderr
     assert "10000 runs" in result.stdout and "nothing was run" in result.stdout
-    assert elapsed < 30, f"dry run took {elapsed:.1f} s"
+    assert cpu_s < 30, f"dry run took {cpu_s:.1f} s of CPU"
     assert not (tmp_path / "results").exists()
 
 
