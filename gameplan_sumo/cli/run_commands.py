@@ -222,7 +222,7 @@ def run(
 def validate(scenario: str, overrides: tuple[str, ...], allow_option_override: bool) -> None:
     """Check SCENARIO (schema, network, junctions, demand, SUMO options) without running it."""
     from ..run import prepare_run
-    from ..sumo.backend import SumoStartError
+    from ..sumo.errors import SumoStartError
 
     scn = load(scenario, overrides)
     try:

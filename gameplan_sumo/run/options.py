@@ -14,8 +14,8 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from ..model.errors import ScenarioError
-from ..sumo.backend import SumoStartError
 from ..sumo.binaries import binary
+from ..sumo.errors import SumoStartError
 from .files import (
     ADDITIONAL,
     COLLISIONS,

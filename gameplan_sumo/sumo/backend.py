@@ -36,13 +36,10 @@ from ..model.commands import (
 )
 from ..model.snapshot import Snapshot
 from .binaries import binary
+from .errors import SumoStartError
 
 #: Duration of a controller hold [s]: until released.
 HOLD_DURATION_S = 1.0e6
-
-
-class SumoStartError(RuntimeError):
-    """SUMO refused to start (bad option, unreadable file); the message says why."""
 
 
 class Backend(Protocol):
