@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..model.errors import ScenarioError
 from ..model.network import NetworkModel
@@ -26,6 +26,9 @@ from .population import (
     redraw_junction_risk,
 )
 from .settings import DemandConfig, DriversConfig
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: SUMO's vehicle class of a vType that names none (and of SUMO's default type).
 PASSENGER = "passenger"
@@ -199,6 +202,8 @@ GROUND_TRUTH_COLUMNS = (
 def ground_truth_frame(vehicles: list[PlannedVehicle]) -> pd.DataFrame:
     """Per-vehicle ground truth for evaluation (never passed to a controller); a vehicle
     without a driver has no driver class and no valuation (NaN)."""
+    import pandas as pd  # here, not at the top: planning a run (validate) needs no pandas
+
     rows = []
     for v in vehicles:
         d = v.driver
