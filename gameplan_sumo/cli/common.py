@@ -14,10 +14,10 @@ import click
 
 from .. import __version__
 from ..model.errors import ScenarioError
-from ..study.pool import ExecutorFactory, dask_executor, local_executor
 
 if TYPE_CHECKING:
     from ..config.schema import Scenario
+    from ..study.pool import ExecutorFactory
 
 # Imports of the library's heavier parts (SUMO, pandas, scipy, matplotlib) are made in the
 # commands that need them, so that ``--help`` and ``validate`` start quickly.
@@ -96,6 +96,8 @@ def progress_bar(total: int, unit: str, quiet: bool = False):
 
 
 def executor(workers: int | None, scheduler: str | None = None) -> ExecutorFactory:
+    from ..study.pool import dask_executor, local_executor  # multiprocessing: not at start-up
+
     if scheduler:
         return dask_executor(scheduler)
     return local_executor(workers or os.cpu_count() or 1)
