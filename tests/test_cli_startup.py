@@ -1,11 +1,13 @@
-"""Start-up of the command line: importing it, and every command's ``--help``, loads none
-of the heavy libraries; the commands that need them import them when they run. Not timed
-(timings belong in tools/); CONTRIBUTING gives the ``python -X importtime`` figure."""
+"""Start-up of the command line: importing it, every command's ``--help`` and ``validate``
+load none of the heavy libraries; the commands that need them import them when they run.
+Not timed (timings belong in tools/bench_startup.py); CONTRIBUTING gives the figures."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
+
+import pytest
 
 HEAVY = ("scipy", "pandas", "pyarrow", "matplotlib", "libsumo")
 
@@ -33,6 +35,19 @@ def test_every_help_loads_no_heavy_library():
         "for args in calls:\n"
         "    result = CliRunner().invoke(main, args)\n"
         "    assert result.exit_code == 0 and 'Usage:' in result.output, (args, result.output)\n"
+    )
+    assert loaded_after(code) == []
+
+
+@pytest.mark.sumo
+def test_validate_loads_no_heavy_library():
+    """Checking a scenario plans its vehicles and runs SUMO's option parser (a separate
+    process) but needs neither the step loop nor its libraries."""
+    code = (
+        "from click.testing import CliRunner\n"
+        "from gameplan_sumo.cli import main\n"
+        "result = CliRunner().invoke(main, ['validate', 'intersection'])\n"
+        "assert result.exit_code == 0 and result.output.startswith('ok: intersection'), result.output\n"
     )
     assert loaded_after(code) == []
 
