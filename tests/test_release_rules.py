@@ -36,6 +36,18 @@ J = JunctionModel(
 )
 
 
+def _controller(junction: JunctionModel, bids: dict[str, float], **settings) -> TurnController:
+    """A concurrent turn controller on ``junction`` with fixed bids."""
+    return TurnController(
+        {junction.id: junction},
+        FixedBids(bids),
+        "fixed",
+        ControlConfig(**settings),
+        True,
+        np.random.default_rng(0),
+    )
+
+
 def test_the_rule_objects_to_a_vehicle_that_must_change_lanes_and_stands_it_aside():
     walk = ReleasePass(JunctionState(J), make_snapshot(0, []), {}, True)
     wrong = Candidate("v", "W_0", 1, "N_0", on_its_lane=False)
@@ -45,14 +57,7 @@ def test_the_rule_objects_to_a_vehicle_that_must_change_lanes_and_stands_it_asid
 
 
 def test_a_vehicle_on_the_wrong_lane_is_held_on_its_movement_s_lane_and_waits_aside():
-    ctl = TurnController(
-        {"J": J},
-        FixedBids({"v": 9.0, "s": 1.0}),
-        "fixed",
-        ControlConfig(),
-        True,
-        np.random.default_rng(0),
-    )
+    ctl = _controller(J, {"v": 9.0, "s": 1.0})
     # v is on the straight-on lane but turns left (its route goes to N): first in the order
     rows = [("v", "W_0", 149.0, 0.0, "N"), ("s", "S_0", 149.0, 0.0, "N2")]
     cmds = ctl.decide(make_snapshot(0, rows))
@@ -157,9 +162,7 @@ def test_an_agent_may_go_before_a_conflicting_one_ahead_only_if_it_holds_it_up_i
 def _refused_u(bids: dict[str, float], first: list, then: list) -> list:
     """A controller on J: ``first`` seen (every hold placed), u's hold refused (too close to
     brake: an uncontrolled arrival), then the commands for ``then``."""
-    ctl = TurnController(
-        {"J": J}, FixedBids(bids), "fixed", ControlConfig(), True, np.random.default_rng(0)
-    )
+    ctl = _controller(J, bids)
     cmds = ctl.decide(make_snapshot(0, first))
     hold_u = next(c for c in cmds if isinstance(c, HoldAtStopLine) and c.vehicle == "u")
     ctl.note_refused([CommandRefused(hold_u, "too close to brake")], 0.0)
@@ -184,14 +187,7 @@ def test_an_unheld_arrival_queued_behind_a_held_vehicle_blocks_nobody_until_it_c
 
 
 def test_the_watchdog_never_forces_a_vehicle_into_one_standing_across_its_path():
-    ctl = TurnController(
-        {"X": BOX},
-        FixedBids({"a": 9.0, "b": 1.0}),
-        "fixed",
-        ControlConfig(watchdog_s=5.0),
-        True,
-        np.random.default_rng(0),
-    )
+    ctl = _controller(BOX, {"a": 9.0, "b": 1.0}, watchdog_s=5.0)
     first = [("a", "W_0", 149.0, 0.0, "E"), ("b", "S_0", 149.0, 0.0, "N")]
     released = [c.vehicle for c in ctl.decide(make_snapshot(0, first)) if isinstance(c, Release)]
     assert released == ["a"]

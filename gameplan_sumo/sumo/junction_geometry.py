@@ -146,19 +146,21 @@ def with_clearances(
             k.index for k in j.links if k.index in shapes and not k.from_lane.startswith(":")
         ]
         foes = set(j.foes)
+        zones: dict[tuple[int, int], tuple[float, float] | None] = {}
         for n, a in enumerate(entries):
             for b in entries[n + 1 :]:
                 la, lb = by_index[a], by_index[b]
                 if (a, b) in foes or la.from_lane == lb.from_lane or la.to_lane == lb.to_lane:
                     continue
-                if _near_zone(shapes[a], shapes[b]) is not None:
+                zones[a, b] = _near_zone(shapes[a], shapes[b])
+                if zones[a, b] is not None:
                     foes |= {(a, b), (b, a)}  # they touch: SUMO's matrix missed it
         clear = []
         for a, b in sorted(foes):
             if a not in shapes or b not in shapes:
                 continue
             at = _first_crossing(shapes[a], shapes[b])
-            zone = _near_zone(shapes[a], shapes[b])
+            zone = zones[a, b] if (a, b) in zones else _near_zone(shapes[a], shapes[b])
             if zone is None or (at is not None and at > total[a] - MERGE_END_M):
                 continue  # they meet where they end (a merge): clear once a's front is out
             if at is None and by_index[a].to_lane == by_index[b].to_lane:
