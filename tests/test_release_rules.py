@@ -198,3 +198,54 @@ def test_the_watchdog_never_forces_a_vehicle_into_one_standing_across_its_path()
     # once a is out of the way, the watchdog may force b
     cmds = ctl.decide(make_snapshot(12, [("a", ":X_0_0", 15.0, 0.0), first[1]]))
     assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["b"]
+
+
+def test_a_vehicle_on_the_junction_is_never_assumed_to_let_one_pass_first():
+    """SUMO makes a released vehicle yield to one already on the junction (speed mode 23),
+    maybe standing in that one's path: the candidate goes first only while the other is not
+    on the junction yet."""
+    long_path = dataclasses.replace(
+        BOX, path_length_m=((0, 70.0), (1, 20.0)), crossing_m=((0, 1, 60.0), (1, 0, 5.0))
+    )
+    state = JunctionState(long_path)
+    on_its_way = (0, -6.0, 5.0, 0.0)  # front 1 m before the line, 61 m from the crossing
+    on_it = (0, -4.0, 5.0, 0.0)  # front 1 m in, 59 m from the crossing
+    assert not state.blocked(1, [on_its_way], WAITING, margin_s=1.0), "b is past long before"
+    assert state.blocked(1, [on_it], WAITING, margin_s=1.0), "on the junction: b would yield"
+
+
+def test_the_watchdog_counts_from_when_a_held_agent_came_not_from_the_last_release():
+    ctl = _controller(J, {"a": 9.0, "b": 1.0}, watchdog_s=5.0)
+    cmds = ctl.decide(make_snapshot(0, [("a", "W_1", 149.0, 0.0, "N")]))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["a"]
+    standing = ("a", ":J_1_0", 3.0, 0.0)  # a waits in the box (its path not known here)
+    for t in range(1, 30):
+        ctl.decide(make_snapshot(t, [standing]))
+    b = ("b", "S_0", 149.0, 0.0, "N2")  # crosses a's left turn; comes 29 s after a went
+    state = ctl.junctions["J"]
+    for t in range(30, 35):
+        cmds = ctl.decide(make_snapshot(t, [standing, b]))
+        assert not [c for c in cmds if isinstance(c, Release)], f"b forced {t - 30} s after it came"
+        assert state.stuck_since(["b"], t) == 30.0
+    cmds = ctl.decide(make_snapshot(35, [standing, b]))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["b"], "it waited 5 s"
+
+
+def test_flowing_traffic_stops_before_the_line_for_one_standing_in_the_box():
+    from gameplan_sumo.control.flowing import FlowingTraffic
+    from gameplan_sumo.model.commands import SetSpeed
+
+    flowing = FlowingTraffic(ControlConfig(), {})
+    slowed: set[str] = set()
+    (slow,) = flowing.yield_to(slowed, "m", 14.0, True)
+    assert slow == SetSpeed("m", 7.0), "half its speed: it only slows"
+    (far,) = flowing.yield_to(slowed, "m", 14.0, True, stop_in_m=60.0)
+    assert far.speed_m_s == 7.0, "far out, slowing is enough"
+    (near,) = flowing.yield_to(slowed, "m", 7.0, True, stop_in_m=4.0)
+    assert near.speed_m_s == pytest.approx(math.sqrt(2 * 3.0 * 3.0)), "3 m/s2 to 1 m short"
+    (at_line,) = flowing.yield_to(slowed, "m", 1.0, True, stop_in_m=0.8)
+    assert at_line.speed_m_s == 0.0
+    assert flowing.yield_to(slowed, "m", 0.0, False) == [SetSpeed("m", -1.0)]
+    state = JunctionState(BOX)
+    inside = [(0, 1.0, 5.0, 0.2), (0, 1.0, 5.0, 6.0), (0, -9.0, 5.0, 0.0)]
+    assert state.standing_inside(inside) == [inside[0]], "moving or not in yet: not standing"

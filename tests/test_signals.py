@@ -17,7 +17,7 @@ from gameplan_sumo.run.summary import total_delay_veh_h
 from gameplan_sumo.sumo.binaries import binary
 from gameplan_sumo.sumo.netread import load_network_model, read_sumo_net
 from gameplan_sumo.sumo.networks import NETCONVERT_OPTIONS
-from gameplan_sumo.sumo.signals import apply_signals, netconvert_failure
+from gameplan_sumo.sumo.signals import apply_signals, frozen_signals, netconvert_failure
 
 pytestmark = pytest.mark.sumo
 
@@ -66,6 +66,27 @@ def test_actuated_signals_get_sumos_actuated_programs_and_run(signal_net, scenar
     assert apply_signals(signal_net, "actuated") == converted, "cached"
     summary, _ = simulate(scenario, "signals=actuated")
     assert summary.vehicles_arrived > 20 and summary.junctions == []
+
+
+def test_a_signal_that_never_changes_within_the_run_gets_a_note(
+    signal_net, scenario_file, tmp_path
+):
+    """A game's program (a 10,000 s phase, switched by the player) would lock its approaches
+    under `signals: keep`: validate says so and names the way out; netconvert's own static
+    programs (phases of seconds) say nothing."""
+    assert frozen_signals(signal_net, 180) == {}
+    game = tmp_path / "game.net.xml"
+    text = signal_net.read_text()
+    game.write_text(text.replace('<phase duration="', '<phase duration="1000', 1))
+    (tl,) = signalized = frozen_signals(game, 180)
+    assert signalized[tl] > 10000
+    path = scenario_file(SCENARIO.format(net=game))
+    result = CliRunner().invoke(main, ["validate", str(path)], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert f"signal {tl!r} holds a phase for" in result.output
+    assert "signals: actuated" in result.output
+    actuated = CliRunner().invoke(main, ["validate", str(path), "--set", "signals=actuated"])
+    assert "holds a phase" not in actuated.output
 
 
 def test_allway_stop_replaces_every_signal_by_stop_signs(signal_net):

@@ -3,15 +3,19 @@ never held, only slowed to open a gap, and joined only through a gap (pure)."""
 
 from __future__ import annotations
 
+import math
+
 from ..model.commands import Command, SetSpeed
 from ..model.network import JunctionModel
 from ..model.snapshot import Snapshot
 from .settings import ControlConfig
-from .state import Mover
+from .state import STANDING_M_S, Mover
 from .timing import earliest_flowing_s
 
-#: A flowing vehicle slower than this is standing (queued, or waiting to turn) [m/s].
-STANDING_M_S = 1.0
+#: A flowing vehicle that must stop for one standing in the box brakes at this rate at most
+#: [m/s^2] (SUMO's passenger car: 4.5) and stops this far before the stop line [m].
+STOP_DECEL_M_S2 = 3.0
+STOP_SHORT_M = 1.0
 
 
 class FlowingTraffic:
@@ -120,14 +124,25 @@ class FlowingTraffic:
         return any(k.from_lane == lane and model.conflict(link, k.index) for k in model.links)
 
     def yield_to(
-        self, slowed: set[str], v: str, speed_m_s: float, must_yield: bool
+        self,
+        slowed: set[str],
+        v: str,
+        speed_m_s: float,
+        must_yield: bool,
+        stop_in_m: float | None = None,
     ) -> list[Command]:
-        """Slow flowing vehicle ``v`` (recorded in ``slowed``) while it must yield; restore its
-        speed once it need not."""
+        """Slow flowing vehicle ``v`` (recorded in ``slowed``) while it must yield; with
+        ``stop_in_m`` [m] (its distance to the stop line, where a vehicle stands across its
+        path) no faster than lets it stop before the line; restore its speed once it need
+        not yield."""
         s = self.settings
         if must_yield:
             slowed.add(v)
-            return [SetSpeed(v, max(s.min_yield_speed_m_s, s.yield_speed_factor * speed_m_s))]
+            speed = max(s.min_yield_speed_m_s, s.yield_speed_factor * speed_m_s)
+            if stop_in_m is not None:
+                room = max(0.0, stop_in_m - STOP_SHORT_M)
+                speed = min(speed, math.sqrt(2.0 * STOP_DECEL_M_S2 * room))
+            return [SetSpeed(v, speed)]
         if v in slowed:
             slowed.discard(v)
             return [SetSpeed(v, -1.0)]

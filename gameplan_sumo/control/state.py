@@ -8,11 +8,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from ..model.network import JunctionModel
+from ..model.snapshot import Snapshot
 from .auction import AuctionResult
 from .timing import MIN_SHARE_OF_LIMIT, earliest_s
+
+if TYPE_CHECKING:
+    from .network import ControlledNetwork
 
 #: Where a released vehicle is: (how far along its movement's path its rear is [m], its
 #: length [m], its speed [m/s]).
@@ -28,6 +32,9 @@ class Mover(Protocol):
 
     def clear_s(self, clear_at_m: float) -> float: ...
 
+
+#: A vehicle slower than this is standing (queued, or waiting to turn) [m/s].
+STANDING_M_S = 1.0
 
 #: A vehicle not on the junction yet, or where it is not known: it blocks every foe.
 _NOT_ON_IT: Occupant = (-math.inf, 0.0, 0.0)
@@ -83,6 +90,50 @@ class JunctionState:
         self.last_progress_s = now_s
         return link
 
+    def stuck_since(self, pending: list[str], now_s: float) -> float:
+        """Since when nothing has moved here while a held agent of ``pending`` waited [s]:
+        the later of the latest progress and the first still-held agent's arrival (one that
+        just came has not waited, however long ago anything moved)."""
+        held = [self.active_since.get(v, now_s) for v in pending if v in self.held]
+        return max(self.last_progress_s, min(held, default=now_s))
+
+    def whereabouts(
+        self,
+        snap: Snapshot,
+        on_lanes: dict[str, list[int]],
+        index_of: dict[str, int],
+        network: ControlledNetwork,
+    ) -> tuple[dict[str, Occupant], frozenset[str]]:
+        """Released vehicles -> (how far along their path their rear is, their length) [m],
+        their speed [m/s]; and those queued behind a held vehicle on their approach (one
+        whose hold was refused, say): they cannot get there before it. ``index_of``: vehicle
+        -> its index in ``snap``. A released vehicle that changed lanes since is moved to
+        the movement it really takes."""
+        if not self.released:
+            return {}, frozenset()
+        model, out, queued = self.model, {}, set()
+        pos_of = snap.lane_pos_m
+        for v, link in list(self.released.items()):
+            i = index_of.get(v)
+            if i is None:
+                continue
+            lane, pos = snap.lane[i], float(pos_of[i])
+            if any(pos_of[k] > pos and snap.ids[k] in self.held for k in on_lanes.get(lane, ())):
+                queued.add(v)
+                continue
+            if not model.path_length_m:
+                continue
+            taken = model.path_link(lane)
+            if taken is not None and taken != link:
+                link = self.released[v] = taken  # it blocks what it really crosses
+            if link is not None:
+                length = snap.length_of(i)
+                rear = model.rear_progress_m(link, lane, pos, length)
+                if rear == -math.inf and network.junction_of.get(lane) == model.id:
+                    rear = pos - network.stop_line_m[lane] - length  # on its way in
+                out[v] = (rear, length, float(snap.speed_m_s[i]))
+        return out, frozenset(queued)
+
     def forget(self, vehicle: str) -> None:
         """``vehicle`` is gone (left, teleported or removed): no hold, no waiting time."""
         self.held.discard(vehicle)
@@ -115,7 +166,11 @@ class JunctionState:
     def inside(self, occupancy: list[Taken]) -> list[Taken]:
         """Those of ``occupancy`` known to have their front inside the box."""
         length_of = self.model.path_length_of_m
-        return [t for t in occupancy if t[1] > -math.inf and t[1] + t[2] < length_of(t[0])]
+        return [t for t in occupancy if 0.0 < t[1] + t[2] < length_of(t[0])]
+
+    def standing_inside(self, occupancy: list[Taken]) -> list[Taken]:
+        """Those of ``occupancy`` inside the box and standing there."""
+        return [t for t in self.inside(occupancy) if t[3] < STANDING_M_S]
 
     def blocked(
         self,
@@ -128,7 +183,8 @@ class JunctionState:
         on either side, by every one)? With the ``candidate`` that would take it: not by one
         that crosses its path and, by the bounds of ``control/timing.py``, is never at the
         crossing with it (it is past ``margin_s`` before the candidate can get there, or the
-        candidate is past ``margin_s`` before it can get there)."""
+        candidate is past ``margin_s`` before it can get there, while that one is not on the
+        junction yet)."""
         if link is None:
             return bool(occupancy)
         model = self.model
@@ -149,8 +205,12 @@ class JunctionState:
                     first = not may_wait and (
                         clear_a - rear
                     ) / slowest + margin_s < candidate.reach_s(at_b)
-                    after = front < at_a and candidate.clear_s(clear_b) + margin_s < earliest_s(
-                        at_a - front, speed
+                    # or it is not on the junction yet and the candidate is past first (once
+                    # it is on it, SUMO makes the candidate yield to it, maybe in its path)
+                    after = (
+                        front <= 0.0
+                        and front < at_a
+                        and candidate.clear_s(clear_b) + margin_s < earliest_s(at_a - front, speed)
                     )
                     if first or after:
                         continue

@@ -11,9 +11,11 @@ One pass per step over all controlled junctions (sees only snapshots, returns co
    e.g. its movement conflicts with no released vehicle still on the junction and with no
    agent ahead of it that has not gone yet (``concurrent: true``), or only when the junction
    is empty and it is first (``concurrent: false``, the paper's one at a time);
-4. traffic on flowing lanes (a roundabout's ring, a main road) is never stopped: when a
-   conflicting vehicle has been released before it, it is slowed to open a gap;
-5. a watchdog releases the first agent when nothing has moved for ``watchdog_s``;
+4. traffic on flowing lanes (a roundabout's ring, a main road) is never held: when a
+   conflicting vehicle has been released before it, it is slowed to open a gap (and stops
+   before the line for one standing in the box across its path);
+5. a watchdog releases the first agent when nothing has moved for ``watchdog_s`` while a
+   held agent waited;
 6. don't block the box: no release into an exit lane queued back to the junction; waits-for
    cycles of junctions are dissolved (``control/gridlock.py``);
 7. with ``pacing: advisory``, held vehicles on their way are slowed to arrive at their turn
@@ -24,8 +26,6 @@ traffic slowing down for it) but not vehicles already on the junction.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -52,7 +52,7 @@ from .network import ControlledNetwork, with_priority
 from .pacing import Pacer
 from .rules import Candidate, ReleasePass, default_rules, objection
 from .settings import ControlConfig
-from .state import JunctionState, Occupant
+from .state import JunctionState
 
 
 class TurnController:
@@ -299,7 +299,7 @@ class TurnController:
             pending.sort(
                 key=lambda v: not gridlock.leaves(candidates[v].lane, candidates[v].exit_lane)
             )
-        where, queued = self._rears(j, snap, on_lanes)
+        where, queued = j.whereabouts(snap, on_lanes, self._where, self.network)
         walk = ReleasePass(
             j,
             snap,
@@ -317,11 +317,17 @@ class TurnController:
                 # flowing traffic behind a vehicle that has (or is about to have) the turn
                 # slows down to open the gap; it is never held; a major road yields only to
                 # vehicles let onto the junction
-                must_yield = j.blocked(c.link, walk.occupancy(c.lane)) or (
+                taken = walk.occupancy(c.lane)
+                must_yield = j.blocked(c.link, taken) or (
                     c.lane not in model.major_lanes
                     and model.conflicts_with_any(c.link, walk.held_ahead)
                 )
-                cmds += self.flowing.yield_to(j.slowed, v, snap.speed_m_s[leads[v]], must_yield)
+                # one standing in the box across its path: it stops before the line (SUMO's
+                # own checks miss pairs whose bodies touch where their centre lines do not)
+                standing = must_yield and j.blocked(c.link, j.standing_inside(taken))
+                cmds += self.flowing.yield_to(
+                    j.slowed, v, c.speed_m_s, must_yield, c.to_stop_line_m if standing else None
+                )
                 walk.ahead.append(c)
                 continue
             rule = objection(self.rules, walk, c)
@@ -333,44 +339,12 @@ class TurnController:
         if self.pacer is not None:
             held = [candidates[v] for v in pending if v in j.held]
             cmds += self.pacer.advise(j, snap, held, on_lanes, walk.occupancy(""), now)
-        if now - j.last_progress_s >= self.settings.watchdog_s:
+        if now - j.stuck_since(pending, now) >= self.settings.watchdog_s:
             cmds += self._watchdog(j, walk, [candidates[v] for v in pending], now)
         for v in [v for v in j.slowed if v not in leads]:  # slowed vehicles that went on
             j.slowed.discard(v)
             cmds.append(SetSpeed(v, -1.0))
         return cmds
-
-    def _rears(
-        self, j: JunctionState, snap: Snapshot, on_lanes: dict[str, list[int]]
-    ) -> tuple[dict[str, Occupant], frozenset[str]]:
-        """Released vehicles at ``j`` -> (how far along their path their rear is, their
-        length) [m], their speed [m/s]; and those queued behind a held vehicle on their
-        approach (one whose hold was refused, say): they cannot get there before it."""
-        if not j.released:
-            return {}, frozenset()
-        where, model, out, queued = self._where, j.model, {}, set()
-        pos_of = snap.lane_pos_m
-        for v, link in list(j.released.items()):
-            i = where.get(v)
-            if i is None:
-                continue
-            lane, pos = snap.lane[i], float(pos_of[i])
-            if any(pos_of[k] > pos and snap.ids[k] in j.held for k in on_lanes.get(lane, ())):
-                queued.add(v)
-                continue
-            if not model.path_length_m:
-                continue
-            taken = model.path_link(lane)
-            if taken is not None and taken != link:
-                # it changed lanes after its release: it blocks what it really crosses
-                link = j.released[v] = taken
-            if link is not None:
-                length = snap.length_of(i)
-                rear = model.rear_progress_m(link, lane, pos, length)
-                if rear == -math.inf and self.network.junction_of.get(lane) == j.model.id:
-                    rear = pos - self.network.stop_line_m[lane] - length  # on its way in
-                out[v] = (rear, length, float(snap.speed_m_s[i]))
-        return out, frozenset(queued)
 
     def _watchdog(
         self, j: JunctionState, walk: ReleasePass, pending: list[Candidate], now: float

@@ -22,7 +22,7 @@ from ..sumo.netread import load_network_model
 from ..sumo.networks import cache_dir, resolve_network
 from ..sumo.routefiles import read_route_files, resolve_route_files
 from ..sumo.routes import write_routes
-from ..sumo.signals import apply_signals
+from ..sumo.signals import apply_signals, frozen_signals
 from .files import (
     ADDITIONAL,
     ATTACH_CONFIG,
@@ -64,17 +64,30 @@ class PreparedRun:
     #: Extra route / additional files a scenario's ``sumo.options`` names (copied in).
     extra_files: tuple[Path, ...] = ()
 
+    #: Kept signals whose program holds a phase longer than the run -> that phase [s].
+    frozen_signals: tuple[tuple[str, float], ...] = ()
+
     @property
     def notes(self) -> list[str]:
         """What a user should know about the run that is not an error."""
+        notes = []
+        if self.frozen_signals:
+            (tl, phase_s), more = self.frozen_signals[0], len(self.frozen_signals) - 1
+            notes.append(
+                f"signals: keep: signal {tl!r}{f' and {more} more' if more else ''} holds a "
+                f"phase for {phase_s:g} s, longer than the run ({self.end_s:g} s; a game's or "
+                "a manual program): it never changes and may lock its approaches; "
+                "signals: actuated gives every signal SUMO's actuated program"
+            )
         if self.network.junctions or self.scenario.strategy == "sumo":
-            return []
+            return notes
         left = len(self.network.skipped_junctions)
         why = next(iter(self.network.skipped_junctions.values()), "none has two approaches")
         return [
+            *notes,
             f"network: {self.net_path.name} has no junction the controller can take over "
             f"({left} left to SUMO, e.g. {why}): strategy {self.scenario.strategy} controls "
-            "nothing, SUMO's own rules and signals run"
+            "nothing, SUMO's own rules and signals run",
         ]
 
     @property
@@ -160,7 +173,19 @@ def prepare_run(
             "demand.veh_per_hour: no vehicle is planned (every flow is 0 veh/h); "
             "give a flow > 0 or more time (duration_s)"
         )
-    prep = PreparedRun(s, net_path, network, vehicles, ssm, fcd, allow_option_override, extra)
+    kept = s.signals == "keep" or isinstance(s.signals, list)  # some or all left as they are
+    frozen = frozen_signals(net_path, s.duration_s + s.drain_s) if kept else {}
+    prep = PreparedRun(
+        s,
+        net_path,
+        network,
+        vehicles,
+        ssm,
+        fcd,
+        allow_option_override,
+        extra,
+        tuple(sorted(frozen.items())),
+    )
     with tempfile.TemporaryDirectory(prefix="gameplan-sumo-check-") as tmp:
         check_options(prep.our_options(), prep.user_options(), Path(tmp), allow_option_override)
     return prep

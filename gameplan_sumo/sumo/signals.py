@@ -8,6 +8,7 @@ hash of the source file's content, the junctions and the conversion.
 
 from __future__ import annotations
 
+import gzip
 import hashlib
 import os
 import subprocess
@@ -29,6 +30,23 @@ def signalized_junctions(path: Path) -> list[str]:
     return sorted(
         n.getID() for n in read_sumo_net(path).getNodes() if "traffic_light" in n.getType()
     )
+
+
+def frozen_signals(path: Path, longer_than_s: float) -> dict[str, float]:
+    """Signals of ``path`` whose programs hold a phase longer than ``longer_than_s`` [s]
+    (a game's or a manual program, switched by hand): signal id -> that phase [s]. Such a
+    signal never changes within a run of that length."""
+    frozen: dict[str, float] = {}
+    with gzip.open(path) if path.suffix == ".gz" else open(path, "rb") as stream:
+        for _, el in ET.iterparse(stream, events=("end",)):
+            if el.tag == "tlLogic" and el.get("type", "static") == "static":
+                phases = [float(p.get("duration", 0)) for p in el.iter("phase")]
+                if max(phases, default=0.0) > longer_than_s:
+                    tl = el.get("id", "")
+                    frozen[tl] = max(*phases, frozen.get(tl, 0.0))
+            if el.tag in ("edge", "tlLogic", "junction", "connection"):
+                el.clear()
+    return frozen
 
 
 def apply_signals(path: Path, signals: str | list[str], removal_type: str = "priority") -> Path:
