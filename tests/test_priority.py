@@ -154,3 +154,39 @@ def test_a_minor_vehicle_crosses_the_major_road_only_if_it_is_past_before_the_ma
     standing = [("major", "W2C_0", 190.0, 0.0, "C2E")]  # queued 10 m out, not moving
     cmds = _crossing_controller().decide(_north(0, standing))
     assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["minor"]
+
+
+#: A crossroads on a one-way major road W->E (link 0): the minor road S->N (link 1) crosses
+#: it; a right turn N->W (link 2) crosses only the minor road's movement.
+X = JunctionModel(
+    "C",
+    "priority",
+    ("W2C_0", "S2C_0", "N2C_0"),
+    (200.0, 200.0, 200.0),
+    ("C2E", "C2N", "C2W"),
+    (
+        Link(0, "W2C_0", "C2E", "C2E_0", ":C_0_0", "s", "M"),
+        Link(1, "S2C_0", "C2N", "C2N_0", ":C_1_0", "s", "m"),
+        Link(2, "N2C_0", "C2W", "C2W_0", ":C_2_0", "r", "m"),
+    ),
+    foes=frozenset({(0, 1), (1, 0), (1, 2), (2, 1)}),
+    major_lanes=frozenset({"W2C_0"}),
+)
+
+
+def test_a_vehicle_waiting_for_a_gap_in_the_major_road_holds_up_nobody_behind_it():
+    ctl = TurnController(
+        {"C": X},
+        FixedBids({"first": 9.0, "second": 1.0}),
+        "fixed",
+        ControlConfig(merge_gap_s=3.0),
+        True,
+        np.random.default_rng(0),
+    )
+    nxt = {"W2C_0": "C2E", "S2C_0": "C2N", "N2C_0": "C2W"}
+    rows = [("major", "W2C_0", 170, 20), ("first", "S2C_0", 199, 0), ("second", "N2C_0", 199, 0)]
+    cmds = ctl.decide(make_snapshot(0, rows, lambda lane: nxt.get(lane, "")))
+    assert ctl.turn_order("C")[0] == "first", "first keeps its turn"
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["second"], (
+        "no gap for first: second, whose turn crosses first's path only, does not wait on it"
+    )

@@ -249,3 +249,15 @@ def test_flowing_traffic_stops_before_the_line_for_one_standing_in_the_box():
     state = JunctionState(BOX)
     inside = [(0, 1.0, 5.0, 0.2), (0, 1.0, 5.0, 6.0), (0, -9.0, 5.0, 0.0)]
     assert state.standing_inside(inside) == [inside[0]], "moving or not in yet: not standing"
+
+
+def test_a_released_vehicle_still_upstream_is_queued_behind_a_hold_on_its_approach():
+    """Let go by a junction upstream (through another one, say), it comes onto an approach
+    where a vehicle is held: it cannot get here before that one, and blocks nobody yet."""
+    ctl = _controller(J, {})
+    state = JunctionState(J, held={"lead"}, released={"u": 1})
+    for next_edge, queued in (("W", True), ("elsewhere", False)):
+        rows = [("lead", "W_1", 149.0, 0.0, "N"), ("u", ":K_0_0", 2.0, 0.0, next_edge)]
+        snap = make_snapshot(0, rows)
+        _, behind = state.whereabouts(snap, {"W_1": [0]}, {"lead": 0, "u": 1}, ctl.network)
+        assert (behind == {"u"}) is queued, next_edge

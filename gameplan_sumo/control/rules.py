@@ -3,8 +3,10 @@
 The controller walks a junction's turn order and asks each rule about each held agent
 whose turn may have come; the first rule that objects decides. A rule's objection either
 makes the agent *wait in line* (agents behind it whose movements conflict with its own wait
-too) or *stand aside* (it keeps its turn, but does not block anyone: it cannot go for a
-reason behind the junction, e.g. no room on its exit lane). A new rule is a new class here
+too), *wait for a gap* (in flowing traffic: it keeps its turn but holds up nobody behind it,
+who may go while it waits; a ring still slows to open the gap for it), or
+*stand aside* (it keeps its turn, but does not block anyone: it cannot go for a reason
+behind the junction, e.g. no room on its exit lane). A new rule is a new class here
 and one entry in :func:`default_rules`.
 """
 
@@ -136,6 +138,9 @@ class ReleaseRule(Protocol):
     #: True: an objection makes the agent stand aside (keep its turn, block nobody);
     #: False: it waits in line.
     stands_aside: bool
+    #: Waiting in line (not standing aside): agents behind it whose movements conflict with
+    #: its own wait too (False: only flowing traffic yields to it).
+    holds_up_behind: bool
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool: ...
 
@@ -147,6 +152,7 @@ class RoomBehind:
     box: BoxGuard
     name: str = "no room on the exit lane"
     stands_aside: bool = True
+    holds_up_behind: bool = False
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
         return self.box.has_room(p.model, c.link)
@@ -159,6 +165,7 @@ class OnItsLane:
 
     name: str = "it must change lanes to take its movement"
     stands_aside: bool = True
+    holds_up_behind: bool = False
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
         return c.on_its_lane
@@ -171,6 +178,7 @@ class NoGridlock:
     gridlock: GridlockPrevention
     name: str = "its exit lane belongs to a gridlock or a full short cycle"
     stands_aside: bool = True
+    holds_up_behind: bool = False
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
         return self.gridlock.may_enter(c.lane, c.exit_lane)
@@ -186,6 +194,7 @@ class ClearJunction:
 
     name: str = "a conflicting vehicle is on the junction or ahead in the order"
     stands_aside: bool = False
+    holds_up_behind: bool = True
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
         taken = p.occupancy(c.lane)
@@ -217,6 +226,10 @@ class FlowingGap:
     flowing: FlowingTraffic
     name: str = "no gap in flowing traffic"
     stands_aside: bool = False
+    #: Waiting for a gap holds up nobody behind it (measured on the real networks: a turn
+    #: waiting for a gap in the main road held up the whole minor road); a ring still opens
+    #: a gap for it.
+    holds_up_behind: bool = False
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
         return self.flowing.gap_is_open(p.model, p.snap, c.link, p.on_lanes, c.arrives_s(), c)
@@ -230,6 +243,7 @@ class WayThrough:
     chain: ShortApproaches
     name: str = "its way through the next junction is not clear"
     stands_aside: bool = False
+    holds_up_behind: bool = True
 
     def allows(self, p: ReleasePass, c: Candidate) -> bool:
         return self.chain.path_clear(p.model.id, c.link)

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
-from ..model.network import JunctionModel
+from ..model.network import JunctionModel, Lane
 from ..model.snapshot import Snapshot
 from .auction import AuctionResult
 from .timing import MIN_SHARE_OF_LIMIT, earliest_s
@@ -118,7 +118,7 @@ class JunctionState:
             if i is None:
                 continue
             lane, pos = snap.lane[i], float(pos_of[i])
-            if any(pos_of[k] > pos and snap.ids[k] in self.held for k in on_lanes.get(lane, ())):
+            if self._behind_a_hold(snap, on_lanes, i, link):
                 queued.add(v)
                 continue
             if not model.path_length_m:
@@ -133,6 +133,22 @@ class JunctionState:
                     rear = pos - network.stop_line_m[lane] - length  # on its way in
                 out[v] = (rear, length, float(snap.speed_m_s[i]))
         return out, frozenset(queued)
+
+    def _behind_a_hold(
+        self, snap: Snapshot, on_lanes: dict[str, list[int]], i: int, link: int | None
+    ) -> bool:
+        """Is released vehicle ``i`` of ``snap`` queued behind a held one: ahead of it on its
+        approach, or (about to come onto the approach its movement ``link`` starts from,
+        through another junction say) anywhere on that approach?"""
+        held, ids, pos_of, lane = self.held, snap.ids, snap.lane_pos_m, snap.lane[i]
+        if lane in on_lanes:
+            return any(pos_of[k] > pos_of[i] and ids[k] in held for k in on_lanes[lane])
+        if link is None or not snap.next_edge:
+            return False
+        start = self.model.links_by_index()[link].from_lane
+        if snap.next_edge[i] != Lane.of(start).edge:
+            return False
+        return any(ids[k] in held for k in on_lanes.get(start, ()))
 
     def forget(self, vehicle: str) -> None:
         """``vehicle`` is gone (left, teleported or removed): no hold, no waiting time."""

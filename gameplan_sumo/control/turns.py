@@ -334,8 +334,9 @@ class TurnController:
             if rule is None:
                 cmds += self._go(j, v, c.link, now, forced=False)
             elif not rule.stands_aside:
-                walk.ahead.append(c)
                 walk.held_ahead.append(c.link)
+                if rule.holds_up_behind:
+                    walk.ahead.append(c)
         if self.pacer is not None:
             held = [candidates[v] for v in pending if v in j.held]
             cmds += self.pacer.advise(j, snap, held, on_lanes, walk.occupancy(""), now)
