@@ -14,7 +14,7 @@ from gameplan_sumo.control.rules import Candidate, OnItsLane, ReleasePass, objec
 from gameplan_sumo.control.state import JunctionState
 from gameplan_sumo.control.turns import TurnController
 from gameplan_sumo.model.commands import CommandRefused, HoldAtStopLine, Release
-from gameplan_sumo.model.network import JunctionModel, Link
+from gameplan_sumo.model.network import Feeder, JunctionModel, Link
 
 from .conftest import make_snapshot
 from .test_control import FixedBids
@@ -261,3 +261,12 @@ def test_a_released_vehicle_still_upstream_is_queued_behind_a_hold_on_its_approa
         snap = make_snapshot(0, rows)
         _, behind = state.whereabouts(snap, {"W_1": [0]}, {"lead": 0, "u": 1}, ctl.network)
         assert (behind == {"u"}) is queued, next_edge
+    # on a feeder of its approach W_1 (its first on its lane there)
+    fed = dataclasses.replace(J, feeders=(Feeder("F_0", "W_1", 40.0, 0.0),))
+    state = JunctionState(fed, held={"lead"}, released={"u": 1})
+    rows = [("lead", "W_1", 149.0, 0.0, "N"), ("u", "F_0", 30.0, 0.0, "W")]
+    on_lanes = {"W_1": [0], "F_0": [1]}
+    _, behind = state.whereabouts(
+        make_snapshot(0, rows), on_lanes, {"lead": 0, "u": 1}, ctl.network
+    )
+    assert behind == {"u"}

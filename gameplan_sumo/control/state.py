@@ -138,17 +138,20 @@ class JunctionState:
         self, snap: Snapshot, on_lanes: dict[str, list[int]], i: int, link: int | None
     ) -> bool:
         """Is released vehicle ``i`` of ``snap`` queued behind a held one: ahead of it on its
-        approach, or (about to come onto the approach its movement ``link`` starts from,
-        through another junction say) anywhere on that approach?"""
+        lane, or (on its way to the approach its movement ``link`` starts from: on a feeder,
+        or through another junction) anywhere on that approach?"""
         held, ids, pos_of, lane = self.held, snap.ids, snap.lane_pos_m, snap.lane[i]
-        if lane in on_lanes:
-            return any(pos_of[k] > pos_of[i] and ids[k] in held for k in on_lanes[lane])
-        if link is None or not snap.next_edge:
+        if any(pos_of[k] > pos_of[i] and ids[k] in held for k in on_lanes.get(lane, ())):
+            return True
+        if link is None:
             return False
         start = self.model.links_by_index()[link].from_lane
-        if snap.next_edge[i] != Lane.of(start).edge:
-            return False
-        return any(ids[k] in held for k in on_lanes.get(start, ()))
+        coming = self.model.fed_by(lane) == start or (
+            lane not in on_lanes
+            and bool(snap.next_edge)
+            and snap.next_edge[i] == Lane.of(start).edge
+        )
+        return lane != start and coming and any(ids[k] in held for k in on_lanes.get(start, ()))
 
     def forget(self, vehicle: str) -> None:
         """``vehicle`` is gone (left, teleported or removed): no hold, no waiting time."""
