@@ -190,3 +190,20 @@ def test_a_vehicle_waiting_for_a_gap_in_the_major_road_holds_up_nobody_behind_it
     assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["second"], (
         "no gap for first: second, whose turn crosses first's path only, does not wait on it"
     )
+
+
+def test_the_watchdog_never_forces_a_vehicle_into_flowing_traffic_without_a_gap():
+    """It overrides the turn order, not a missing gap: a minor vehicle waiting for one waits
+    (as under SUMO's own rules), however long nothing moves."""
+    ctl = TurnController(
+        {"C": T},
+        FixedBids({"minor": 9.0}),
+        "fixed",
+        ControlConfig(merge_gap_s=40.0, watchdog_s=5.0),
+        True,
+        np.random.default_rng(0),
+    )
+    crawling = ("major", "W2C_0", 140, 2)  # 30 s away at 2 m/s: inside the 40 s merge gap
+    for t in range(20):
+        cmds = ctl.decide(_snap(t, [crawling, ("minor", "S2C_0", 199, 0)]))
+        assert not [c for c in cmds if isinstance(c, Release)], f"forced at {t} s"

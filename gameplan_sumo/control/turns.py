@@ -353,7 +353,8 @@ class TurnController:
         """Nothing moved for ``watchdog_s``: the first held agent with room behind goes, but
         not into a vehicle inside the box across its path (one waiting at its internal stop
         there is not protected by SUMO's own checks where the junction's shape is odd)."""
-        aside = [r for r in self.rules if r.stands_aside]
+        # it overrides the turn order only: never no room behind, a gridlock, a missing gap
+        aside = tuple(r for r in self.rules if r.stands_aside or not r.holds_up_behind)
         for c in pending:
             if c.vehicle not in j.held or j.blocked(c.link, j.inside(walk.occupancy(c.lane))):
                 continue
