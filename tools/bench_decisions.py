@@ -14,7 +14,8 @@ adds), and last ``decide_ms_p99=<median over rounds of the p99>`` (wall time, or
 
     python tools/bench_decisions.py [--veh-per-hour 2000] [--steps 200] [--repeats 5] [--rounds 5]
 
-``--profile`` runs the timed decisions once under cProfile and prints the costliest calls.
+``--profile`` runs the timed decisions once under cProfile and prints the costliest calls;
+``--breakdown`` prints the mean CPU time of the decision's main phases.
 """
 
 from __future__ import annotations
@@ -114,6 +115,57 @@ def time_decisions(
     return wall, cpu
 
 
+#: (class, method) -> the share of the decision it is reported as, with ``--breakdown``.
+PHASES = (
+    ("gameplan_sumo.control.bidding", "ProfileBids", "observe", "profiles (bidder.observe)"),
+    ("gameplan_sumo.control.auctioneer", "Auctioneer", "hold", "auctions"),
+    ("gameplan_sumo.control.pacing", "Pacer", "advise", "pacing (slots and plans)"),
+    ("gameplan_sumo.control.turns", "TurnController", "_rears", "where released ones are"),
+    ("gameplan_sumo.model.agents", "ActiveAgentIndex", "traffic", "traffic by junction"),
+)
+
+
+def breakdown(samples: list[tuple[TurnController, Snapshot, int]]) -> None:
+    """Mean CPU time per decision of each of ``PHASES`` [ms], on all steps and on the
+    slowest 5 %."""
+    import importlib
+
+    spent: dict[str, float] = {}
+    originals = []
+    for module, cls_name, method, label in PHASES:
+        cls = getattr(importlib.import_module(module), cls_name)
+        f = getattr(cls, method)
+        originals.append((cls, method, f))
+
+        def timed(*a, _f=f, _label=label, **k):
+            c0 = time.process_time()
+            try:
+                return _f(*a, **k)
+            finally:
+                spent[_label] = spent.get(_label, 0.0) + time.process_time() - c0
+
+        setattr(cls, method, timed)
+    rows = []
+    try:
+        copies = [(copy.deepcopy(c), s) for c, s, _ in samples]
+        for c, s in copies:
+            spent.clear()
+            c0 = time.process_time()
+            c.decide(s)
+            rows.append((time.process_time() - c0, dict(spent)))
+    finally:
+        for cls, method, f in originals:
+            setattr(cls, method, f)
+    rows.sort(key=lambda r: r[0])
+    for name, part in (("all steps", rows), ("slowest 5 %", rows[int(0.95 * len(rows)) :])):
+        total = statistics.mean(r[0] for r in part) * 1e3
+        shares = ", ".join(
+            f"{label} {statistics.mean(r[1].get(label, 0.0) for r in part) * 1e3:.3f}"
+            for *_, label in PHASES
+        )
+        print(f"breakdown, {name}: decide {total:.3f} ms CPU of which {shares} ms")
+
+
 def percentile(values: list[float], q: float) -> float:
     ordered = sorted(values)
     k = min(len(ordered) - 1, max(0, round(q / 100.0 * (len(ordered) - 1))))
@@ -131,6 +183,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--profile", action="store_true", help="cProfile report")
+    ap.add_argument("--breakdown", action="store_true", help="CPU time by phase")
     ap.add_argument(
         "--clock",
         choices=("wall", "cpu"),
@@ -181,6 +234,8 @@ def main() -> None:
             for c, s in copies:
                 c.decide(s)
         pstats.Stats(profiler).sort_stats("cumulative").print_stats(40)
+    if args.breakdown:
+        breakdown(samples)
     p99s = []
     for r in range(args.rounds):
         wall, cpu = time_decisions(samples, args.repeats)

@@ -24,19 +24,31 @@ from .network import ControlledNetwork
 from .rules import NEAR_STOP_LINE_M, Candidate
 from .settings import ControlConfig
 from .state import JunctionState, Taken
-from .timing import latest_s
+from .timing import earliest_s, latest_s
 
 #: Speed advice changes by less than this are not sent [m/s].
 ADVICE_STEP_M_S = 0.3
 
 
+#: (earlier movement, later movement, earlier vehicle's length [m], its path's speed limit
+#: [m/s]) -> the most time the earlier one needs from its stop line to clear the later one's
+#: path [s] (None: they do not conflict). Fixed for a junction: worth keeping between steps.
+CrossingTimes = dict[tuple[int | None, int | None, float, float], float | None]
+
+
 def slots_s(
-    model: JunctionModel, order: list[Candidate], taken: list[Taken], margin_s: float
+    model: JunctionModel,
+    order: list[Candidate],
+    taken: list[Taken],
+    margin_s: float,
+    crossing: CrossingTimes | None = None,
 ) -> dict[str, float]:
     """Vehicle -> the earliest time from now its movement can be free [s] (0: free now; inf:
     not known), for ``order`` (first to go first) given the movements ``taken`` on the
     junction. Each vehicle is assumed to reach its stop line at its slot, at no more than
-    its speed, and to cross at the pace of ``timing.latest_s``."""
+    its speed, and to cross at the pace of ``timing.latest_s``. ``crossing``: the crossing
+    times of this junction found so far (filled in here)."""
+    crossing = {} if crossing is None else crossing
     out: dict[str, float] = {}
     through: list[tuple[Candidate, float]] = []  # earlier ones and when they get there
     for c in order:
@@ -52,16 +64,27 @@ def slots_s(
             past = clear if clear is not None else model.path_length_of_m(a) - length
             free = max(free, latest_s(past - rear, speed, length, model.box_speed_m_s(a)))
         for e, at_line_s in through:
-            if e.link is not None and c.link is not None and not model.conflict(e.link, c.link):
-                continue
-            clear = model.clear_after_m(e.link, c.link) if e.link is not None else None
-            past = clear if clear is not None else model.path_length_of_m(e.link)
-            cross = latest_s(past + e.length_m, 0.0, e.length_m, e.box_speed_m_s)
-            free = max(free, at_line_s + cross)
+            key = (e.link, c.link, e.length_m, e.box_speed_m_s)
+            if key not in crossing:
+                crossing[key] = _crossing_s(model, e, c.link)
+            cross = crossing[key]
+            if cross is not None:
+                free = max(free, at_line_s + cross)
         slot = free + margin_s if free > 0.0 else 0.0
         out[c.vehicle] = slot
-        through.append((c, max(slot, c.arrives_s()[0])))
+        soonest = earliest_s(c.to_stop_line_m - NEAR_STOP_LINE_M, c.speed_m_s)
+        through.append((c, max(slot, soonest)))
     return out
+
+
+def _crossing_s(model: JunctionModel, e: Candidate, link: int | None) -> float | None:
+    """The most time ``e`` needs from standstill at its stop line until its rear has cleared
+    movement ``link``'s path [s] (None: their movements do not conflict)."""
+    if e.link is not None and link is not None and not model.conflict(e.link, link):
+        return None
+    clear = model.clear_after_m(e.link, link) if e.link is not None and link is not None else None
+    past = clear if clear is not None else model.path_length_of_m(e.link)
+    return latest_s(past + e.length_m, 0.0, e.length_m, e.box_speed_m_s)
 
 
 class Pacer:
@@ -72,6 +95,8 @@ class Pacer:
         self.network = network
         self._step_s = 0.5
         self._now_s = -math.inf
+        #: junction -> its crossing times found so far (see ``slots_s``)
+        self._crossing: dict[str, CrossingTimes] = {}
 
     def advise(
         self,
@@ -91,7 +116,8 @@ class Pacer:
             if math.isfinite(self._now_s):
                 self._step_s = now_s - self._now_s
             self._now_s = now_s
-        slots = slots_s(j.model, order, taken, s.pacing_margin_s)
+        crossing = self._crossing.setdefault(j.model.id, {})
+        slots = slots_s(j.model, order, taken, s.pacing_margin_s, crossing)
         cmds: list[Command] = []
         advised: dict[str, float] = {}
         for c in order:
@@ -113,13 +139,14 @@ class Pacer:
     ) -> list[Candidate]:
         """Held lane leads between the control zone and ``pacing_lookahead_m``, nearest first."""
         net, model, pos = self.network, j.model, snap.lane_pos_m
+        leads = net.index.traffic(snap)[model.id].leads  # computed once this step
         out = []
-        for lane, idx in on_lanes.items():
-            i = max(idx, key=lambda k: pos[k])
+        for lane in on_lanes:
+            i = leads[lane]
             v = snap.ids[i]
-            to_line = net.stop_line_m[lane] - float(pos[i])
             if v in agents or v not in j.held:
                 continue
+            to_line = net.stop_line_m[lane] - float(pos[i])
             if net.zone_length_m < to_line <= self.settings.pacing_lookahead_m:
                 move = net.movement_of(model.id, snap, i)
                 out.append(Candidate.of(v, i, snap, model, move, net.stop_line_m))
