@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from gameplan_sumo.control import ControlConfig
-from gameplan_sumo.control.pacing import Pacer, slots_s
+from gameplan_sumo.control.pacing import Pacer, crossing_speed_m_s, slots_s
 from gameplan_sumo.control.rules import Candidate
 from gameplan_sumo.control.state import JunctionState
 from gameplan_sumo.control.timing import latest_s
@@ -40,11 +40,20 @@ def test_advice_brings_an_early_vehicle_to_its_slot_within_comfort_limits():
     pacer = Pacer(ControlConfig(pacing="advisory", pacing_decel_m_s2=1.5), network=None)
     j = JunctionState(BOX)
     pacer._step_s = 0.5
-    # b would be at the line in ~6.3 s but its slot is in 10 s: 75 m / 10 s = 7.5 m/s,
+    # b would be at the line in ~6.3 s but its slot is in 10 s: braking at 1.5 m/s2 to u
+    # and keeping u covers its 75 m in 10 s where (12 - u)^2 / 3 + 10 u = 75: u = 6.49 m/s,
     # reached by 0.75 m/s a step (1.5 m/s2 over 0.5 s)
+    assert crossing_speed_m_s(75.0, 12.0, 10.0, 1.5) == pytest.approx(12.0 - 15.0 + 90**0.5)
     assert pacer._target(COMING, 10.0) == pytest.approx(12.0 - 0.75)
     slow = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=80.0, speed_m_s=8.0)
-    assert pacer._target(slow, 10.0) == pytest.approx(7.5)
+    u = crossing_speed_m_s(75.0, 8.0, 10.0, 1.5)
+    assert pacer._target(slow, 10.0) == pytest.approx(u) and 7.4 < u < 7.5, "a step from u"
+    fast = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=30.0, speed_m_s=14.0)
+    assert crossing_speed_m_s(25.0, 14.0, 6.0, 1.5) is None, "too close to make it gently"
+    assert pacer._target(fast, 6.0) == pytest.approx(14.0 - 0.75), "it brakes gently anyway"
+    crawling = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=30.0, speed_m_s=3.2)
+    assert pacer._target(crawling, 30.0) is None, "not paced yet: left to its hold"
+    assert pacer._target(crawling, 30.0, paced=True) == 3.0, "paced: kept at the minimum"
     assert pacer._target(COMING, 40.0) is None, "below the minimum speed: it is held instead"
     assert pacer._target(COMING, 3.0) is None, "not early: no advice"
     assert pacer._target(STANDING, 5.0) is None, "at the line: the hold decides"

@@ -6,9 +6,12 @@ Its *slot* is the earliest time its movement can be free: every conflicting vehi
 junction past it, and every conflicting vehicle ahead of it in the turn order through it
 (time bounds of ``control/timing.py``), plus ``pacing_margin_s``. Lane leads beyond the
 control zone, within ``pacing_lookahead_m``, come after the whole turn order. A vehicle that
-would reach its stop line before its slot is given the speed that brings it there at the
-slot, lowered by at most ``pacing_decel_m_s2`` per second; below ``pacing_min_speed_m_s`` it is
-not paced (it stops at its hold, as without pacing). The hold stays where it is: pacing only
+would reach its stop line before its slot is given a plan, made again every step: brake at
+``pacing_decel_m_s2`` to the crossing speed that brings it there at the slot and keep that
+speed (it is never told to speed up); where no such plan exists (too close, too fast) it
+brakes at that deceleration all the same. A vehicle that would have to go below
+``pacing_min_speed_m_s`` is not paced (it stops at its hold, as without pacing); one already
+paced keeps that speed. The hold stays where it is: pacing only
 spares a stop where the slot comes in time, and the release rules still decide who goes.
 """
 
@@ -87,6 +90,20 @@ def _crossing_s(model: JunctionModel, e: Candidate, link: int | None) -> float |
     return latest_s(past + e.length_m, 0.0, e.length_m, e.box_speed_m_s)
 
 
+def crossing_speed_m_s(
+    distance_m: float, speed_m_s: float, in_s: float, decel_m_s2: float
+) -> float | None:
+    """The speed ``u`` [m/s] that a vehicle at ``speed_m_s`` braking at ``decel_m_s2`` down
+    to ``u`` and keeping it covers ``distance_m`` in ``in_s``: ``(v - u)^2 / (2 b) + u t =
+    d``, braking no longer than ``t``; None: braking so all the way it still gets there
+    early (too close, too fast)."""
+    v, b, t, d = speed_m_s, decel_m_s2, in_s, distance_m
+    disc = (b * t) ** 2 - 2.0 * b * (v * t - d)
+    if disc < 0.0:
+        return None
+    return v - (b * t - math.sqrt(disc))
+
+
 class Pacer:
     """Speed advice for the held vehicles approaching each junction."""
 
@@ -121,7 +138,7 @@ class Pacer:
         cmds: list[Command] = []
         advised: dict[str, float] = {}
         for c in order:
-            target = self._target(c, slots[c.vehicle])
+            target = self._target(c, slots[c.vehicle], c.vehicle in j.paced)
             if target is None:
                 continue
             last = j.paced.get(c.vehicle)
@@ -152,20 +169,30 @@ class Pacer:
                 out.append(Candidate.of(v, i, snap, model, move, net.stop_line_m))
         return sorted(out, key=lambda c: c.to_stop_line_m)
 
-    def _target(self, c: Candidate, slot_s: float) -> float | None:
-        """The speed that brings ``c`` to its stop line at ``slot_s`` [m/s], lowered by at most
-        the comfortable deceleration in a step; None: no advice (it would not be early, the
-        slot is not known, it is at the line, or it would have to crawl)."""
+    def _target(self, c: Candidate, slot_s: float, paced: bool = False) -> float | None:
+        """This step's speed for ``c`` [m/s] on a plan that brings it near its stop line at
+        ``slot_s``: brake at ``pacing_decel_m_s2`` to a crossing speed (see
+        :func:`crossing_speed_m_s`) and keep it, lowered by at most that deceleration in a
+        step. Where no such plan exists (too close, too fast) it brakes at that
+        deceleration all the same (its hold stops it if need be). A plan below
+        ``pacing_min_speed_m_s``: one not ``paced`` yet is left to its hold, one paced keeps
+        that speed (not handed back to speed up and brake again). None: no advice (it would
+        not be early, the slot is not known, it is at the line, or it is left to its
+        hold)."""
         s = self.settings
         to_line = c.to_stop_line_m - NEAR_STOP_LINE_M
         if c.link is None or not math.isfinite(slot_s) or slot_s <= 0.0 or to_line <= 0.0:
             return None
-        if to_line / max(c.speed_m_s, 0.1) >= slot_s:
+        v = c.speed_m_s
+        if to_line / max(v, 0.1) >= slot_s:
             return None  # it gets there after its slot anyway
-        target = to_line / slot_s
-        if target < s.pacing_min_speed_m_s:
-            return None
-        return max(target, c.speed_m_s - s.pacing_decel_m_s2 * self._step_s)
+        least, gentle = s.pacing_min_speed_m_s, v - s.pacing_decel_m_s2 * self._step_s
+        u = crossing_speed_m_s(to_line, v, slot_s, s.pacing_decel_m_s2)
+        if u is not None and u >= least:
+            return max(u, gentle)
+        if u is None and gentle >= least:
+            return gentle  # no plan (too close, too fast): it brakes gently all the same
+        return max(least, gentle) if paced and v >= least else None
 
     @staticmethod
     def restore(j: JunctionState, vehicles: Iterable[str]) -> list[Command]:
