@@ -5,6 +5,7 @@ controller stops it."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
@@ -15,6 +16,7 @@ from gameplan_sumo.control.pacing import Pacer, crossing_speed_m_s, slots_s
 from gameplan_sumo.control.rules import Candidate
 from gameplan_sumo.control.state import JunctionState
 from gameplan_sumo.control.timing import latest_s
+from gameplan_sumo.model.commands import Release, SetSpeed
 
 from .test_release_rules import BOX
 
@@ -62,19 +64,10 @@ def test_advice_brings_an_early_vehicle_to_its_slot_within_comfort_limits():
     assert j.paced == {}
 
 
-@pytest.mark.sumo
-def test_a_paced_car_crosses_without_stopping_where_holds_alone_stop_it(tmp_path):
-    from gameplan_sumo.config.loading import load_scenario
-    from gameplan_sumo.run.loop import run
-    from gameplan_sumo.run.prepare import prepare_run
-
-    from .test_real_mechanisms import _PLAIN_DRIVERS, CROSS_EDGES, CROSS_NODES, _netconvert
-
-    # a slow 20 m truck crosses J first (first into the zone: FIFO); the car from the north
-    # would reach its stop line while the truck is still across its path
-    net = _netconvert(tmp_path, "cross", CROSS_NODES, CROSS_EDGES)
-    (tmp_path / "r.rou.xml").write_text(
-        """<routes>
+#: The crossing of ``test_real_mechanisms``: a slow 20 m truck crosses J first (first into the
+#: zone: FIFO); the car from the north would reach its stop line while the truck is still
+#: across its path.
+CROSSING_ROUTES = """<routes>
   <vType id="truck" vClass="truck" length="20" accel="0.5" sigma="0"/>
   <vType id="car" sigma="0"/>
   <vehicle id="truck" type="truck" depart="0" departPos="60" departSpeed="0">
@@ -83,18 +76,116 @@ def test_a_paced_car_crosses_without_stopping_where_holds_alone_stop_it(tmp_path
     <route edges="NJ JS"/></vehicle>
 </routes>
 """
+STEP_S = 0.5
+DECEL_M_S2 = 1.5  # pacing_decel_m_s2's default
+
+
+@dataclass
+class Advised:
+    """Builds the run's controller and records its commands and every step's snapshot;
+    from ``ignore_from_s`` on, the car's driver ignores speed advice (drives at its own
+    speed again: a plan that fails)."""
+
+    ignore_from_s: float = math.inf
+    commands: list[tuple[float, object]] = field(default_factory=list)
+    rows: list[tuple[float, str, str, float, float]] = field(default_factory=list)
+
+    def make_controller(self, strategy, context):
+        from gameplan_sumo.run.loop import in_process_controller
+
+        ctl = in_process_controller(strategy, context)
+        decide = ctl.decide
+
+        def deciding(snap):
+            cmds = decide(snap)
+            self.commands += [(snap.time_s, c) for c in cmds]
+            if snap.time_s < self.ignore_from_s:
+                return cmds
+            return [
+                SetSpeed("car", -1.0) if isinstance(c, SetSpeed) and c.vehicle == "car" else c
+                for c in cmds
+            ] + ([SetSpeed("car", -1.0)] if "car" in snap.ids else [])
+
+        ctl.decide = deciding
+        return ctl
+
+    def observe(self, snap) -> None:
+        for i, v in enumerate(snap.ids):
+            self.rows.append(
+                (snap.time_s, v, snap.lane[i], float(snap.lane_pos_m[i]), float(snap.speed_m_s[i]))
+            )
+
+    def frame(self, vehicle: str) -> pd.DataFrame:
+        rows = pd.DataFrame(self.rows, columns=["t", "vehicle", "lane", "pos", "speed"])
+        return rows[rows["vehicle"] == vehicle].set_index("t")
+
+    def advice(self, vehicle: str) -> dict[float, float]:
+        """When the controller advised ``vehicle`` a speed [s] -> that speed [m/s]."""
+        return {
+            t: c.speed_m_s
+            for t, c in self.commands
+            if isinstance(c, SetSpeed) and c.vehicle == vehicle and c.speed_m_s >= 0
+        }
+
+    def released(self, vehicle: str) -> float:
+        """When the controller released ``vehicle`` [s]."""
+        return min(t for t, c in self.commands if isinstance(c, Release) and c.vehicle == vehicle)
+
+
+def _crossing(tmp_path: Path, pacing: str, advised: Advised) -> dict[str, int]:
+    """Run ``fifo`` on the crossing with ``pacing``; stops per vehicle (and no collision)."""
+    from gameplan_sumo.config.loading import load_scenario
+    from gameplan_sumo.run.loop import run
+    from gameplan_sumo.run.prepare import prepare_run
+
+    from .test_real_mechanisms import _PLAIN_DRIVERS, CROSS_EDGES, CROSS_NODES, _netconvert
+
+    net = _netconvert(tmp_path, "cross", CROSS_NODES, CROSS_EDGES)
+    (tmp_path / "r.rou.xml").write_text(CROSSING_ROUTES)
+    (tmp_path / "s.yaml").write_text(
+        f"schema_version: 1\nnetwork: {net}\nstrategy: fifo\nduration_s: 60\ndrain_s: 0\n"
+        f"step_length_s: {STEP_S}\ndemand: {{mode: routes, route_files: [r.rou.xml]}}\n"
+        + _PLAIN_DRIVERS
+        + f"control: {{pacing: {pacing}}}\n"
     )
-    stops = {}
-    for pacing in ("off", "advisory"):
-        (tmp_path / "s.yaml").write_text(
-            f"schema_version: 1\nnetwork: {net}\nstrategy: fifo\nduration_s: 60\ndrain_s: 0\n"
-            "demand: {mode: routes, route_files: [r.rou.xml]}\n"
-            + _PLAIN_DRIVERS
-            + f"control: {{pacing: {pacing}}}\n"
-        )
-        summary = run(prepare_run(load_scenario(tmp_path / "s.yaml", ())), tmp_path / pacing)
-        assert summary.collisions == 0 and summary.vehicles_arrived == 2
-        vehicles = pd.read_parquet(Path(tmp_path / pacing / "vehicles.parquet"))
-        stops[pacing] = dict(zip(vehicles["vehicle_id"], vehicles["stops"], strict=True))
-    assert stops["off"]["car"] == 1, "held: it stops at the line and starts again"
-    assert stops["advisory"]["car"] == 0, "paced: it arrives as the truck clears"
+    out = tmp_path / pacing
+    summary = run(
+        prepare_run(load_scenario(tmp_path / "s.yaml", ())),
+        out,
+        observers=[advised],
+        make_controller=advised.make_controller,
+    )
+    assert summary.collisions == 0 and summary.vehicles_arrived == 2, "SUMO finds no collision"
+    vehicles = pd.read_parquet(out / "vehicles.parquet")
+    return dict(zip(vehicles["vehicle_id"], vehicles["stops"], strict=True))
+
+
+@pytest.mark.sumo
+def test_a_paced_car_crosses_without_stopping_where_holds_alone_stop_it(tmp_path):
+    assert _crossing(tmp_path, "off", Advised())["car"] == 1, "held: it stops and starts again"
+    paced = Advised()
+    assert _crossing(tmp_path, "advisory", paced)["car"] == 0, "paced: it comes as the truck clears"
+    car = paced.frame("car")
+    advice = paced.advice("car")
+    braking = -car["speed"].diff().loc[min(advice) + STEP_S : max(advice) + STEP_S]
+    assert braking.max() > 0.5 * DECEL_M_S2 * STEP_S, "it is slowed down..."
+    assert braking.max() <= DECEL_M_S2 * STEP_S + 0.05, "...no harder than the comfort limit"
+
+
+@pytest.mark.sumo
+def test_a_plan_that_fails_is_caught_by_the_hold(tmp_path):
+    # the car is paced from about 15 s; at 16 s its driver stops following the advice and
+    # speeds up again: it would reach the junction while the truck is still across its path
+    ignoring = Advised(ignore_from_s=16.0)
+    stops = _crossing(tmp_path, "advisory", ignoring)  # (asserts SUMO finds no collision)
+    assert min(ignoring.advice("car")) < 16.0, "it was paced"
+    car, truck = ignoring.frame("car"), ignoring.frame("truck")
+    told = ignoring.advice("car")
+    assert (car["speed"].loc[16.5:17.5] > told[16.0] + 1.0).all(), "it goes faster than told"
+    assert stops["car"] == 1, "its hold, left in place, stops it at the line"
+    released = ignoring.released("car")
+    stopped = car[(car["speed"] < 0.1) & (car.index <= released)]
+    assert len(stopped) and (stopped["lane"] == "NJ_0").all(), "it waits at its stop line"
+    # it enters the box once the truck's rear is out of it (its front 20 m onto its exit)
+    entered = car.index[car["lane"].str.startswith(":")].min()
+    assert truck.loc[entered, "lane"] == "JE_0" and truck.loc[entered, "pos"] >= 20.0

@@ -29,7 +29,8 @@ from .settings import ControlConfig
 from .state import JunctionState, Taken
 from .timing import earliest_s, latest_s
 
-#: Speed advice changes by less than this are not sent [m/s].
+#: Speed advice changes by less than this (or half a step's gentle braking) are not sent
+#: [m/s].
 ADVICE_STEP_M_S = 0.3
 
 
@@ -110,6 +111,8 @@ class Pacer:
     def __init__(self, settings: ControlConfig, network: ControlledNetwork) -> None:
         self.settings = settings
         self.network = network
+        #: The simulation step [s]: the least gap between two steps it was asked in (0.5 s,
+        #: the default step, until it has seen one).
         self._step_s = 0.5
         self._now_s = -math.inf
         #: junction -> its crossing times found so far (see ``slots_s``)
@@ -130,19 +133,21 @@ class Pacer:
         s = self.settings
         order = held + self._beyond_zone(j, snap, on_lanes, {c.vehicle for c in held})
         if now_s > self._now_s:
-            if math.isfinite(self._now_s):
-                self._step_s = now_s - self._now_s
+            if math.isfinite(self._now_s):  # not called every step: the least gap is one
+                self._step_s = min(self._step_s, now_s - self._now_s)
             self._now_s = now_s
         crossing = self._crossing.setdefault(j.model.id, {})
         slots = slots_s(j.model, order, taken, s.pacing_margin_s, crossing)
         cmds: list[Command] = []
         advised: dict[str, float] = {}
+        # a gentle braking step is always sent (or the vehicle would keep its last speed)
+        resend = min(ADVICE_STEP_M_S, 0.5 * s.pacing_decel_m_s2 * self._step_s)
         for c in order:
             target = self._target(c, slots[c.vehicle], c.vehicle in j.paced)
             if target is None:
                 continue
             last = j.paced.get(c.vehicle)
-            if last is None or abs(last - target) >= ADVICE_STEP_M_S:
+            if last is None or abs(last - target) >= resend:
                 cmds.append(SetSpeed(c.vehicle, target))
                 advised[c.vehicle] = target
             else:
