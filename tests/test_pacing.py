@@ -132,21 +132,29 @@ class Advised:
         return min(t for t, c in self.commands if isinstance(c, Release) and c.vehicle == vehicle)
 
 
-def _crossing(tmp_path: Path, pacing: str, advised: Advised) -> dict[str, int]:
-    """Run ``fifo`` on the crossing with ``pacing``; stops per vehicle (and no collision)."""
+#: Drivers of one style who follow advice at once and exactly (``drivers/advice.py``).
+EXACT = (
+    "{aggressive_share: 0, style_noise: 0, speed_dev: 0, advice_lag_s: 0, advice_speed_noise: 0}"
+)
+
+
+def _crossing(
+    tmp_path: Path, pacing: str, advised: Advised, drivers: str = EXACT
+) -> dict[str, int]:
+    """Run ``fifo`` on the crossing with ``pacing`` and ``drivers`` (the section's YAML);
+    stops per vehicle (and no collision)."""
     from gameplan_sumo.config.loading import load_scenario
     from gameplan_sumo.run.loop import run
     from gameplan_sumo.run.prepare import prepare_run
 
-    from .test_real_mechanisms import _PLAIN_DRIVERS, CROSS_EDGES, CROSS_NODES, _netconvert
+    from .test_real_mechanisms import CROSS_EDGES, CROSS_NODES, _netconvert
 
     net = _netconvert(tmp_path, "cross", CROSS_NODES, CROSS_EDGES)
     (tmp_path / "r.rou.xml").write_text(CROSSING_ROUTES)
     (tmp_path / "s.yaml").write_text(
         f"schema_version: 1\nnetwork: {net}\nstrategy: fifo\nduration_s: 60\ndrain_s: 0\n"
         f"step_length_s: {STEP_S}\ndemand: {{mode: routes, route_files: [r.rou.xml]}}\n"
-        + _PLAIN_DRIVERS
-        + f"control: {{pacing: {pacing}}}\n"
+        + f"drivers: {drivers}\ncontrol: {{pacing: {pacing}}}\n"
     )
     out = tmp_path / pacing
     summary = run(

@@ -44,6 +44,7 @@ from ..model.commands import (
     SpeedMode,
 )
 from ..model.snapshot import Snapshot
+from .advice import AdviceFollowing
 from .demand import vtype_id
 from .deployment import Deployment
 from .population import Driver
@@ -100,6 +101,7 @@ class Drivers:
         zones: ActiveAgentIndex,
         defect: bool = True,
         strategic_range_m: float = 150.0,
+        advice: AdviceFollowing | None = None,
     ) -> None:
         self._drivers = {
             vid: _Driver(d.valuation, d.vtype_params, d.strategic) for vid, d in drivers.items()
@@ -121,6 +123,8 @@ class Drivers:
         self.defect = defect
         self.strategic_range_m = strategic_range_m
         self._any_strategic = any(d.strategic for d in self._drivers.values())
+        #: How they follow speed advice (None: at once and exactly).
+        self.advice = advice
         self.complying: set[str] = set()
         self.defections: list[Defection] = []
         #: Drivers currently held (with a waiting time running).
@@ -129,6 +133,11 @@ class Drivers:
         self._joined: dict[str, dict[str, float]] = {j: {} for j in zones.junction_ids}
         #: junction -> vehicles seen on the junction (internal lanes) so far.
         self._entered: dict[str, set[str]] = {j: set() for j in zones.junction_ids}
+
+    def follow(self, commands: list[Command], snap: Snapshot) -> list[Command]:
+        """The controller's ``commands`` as the drivers carry them out (speed advice late and
+        not exactly, ``drivers/advice.py``)."""
+        return commands if self.advice is None else self.advice.follow(commands, snap)
 
     def step(self, snap: Snapshot, controller: TurnOrderControl) -> list[Command]:
         cmds = self._comply(snap, controller)
@@ -283,6 +292,8 @@ class Drivers:
 
     def _break_form(self, v: str) -> list[Command]:
         """Go now: blind (ablation), or with the driver's own junction model back on."""
+        if self.advice is not None:
+            self.advice.forget(v)  # and no more speed advice
         if self.settings.hazard == "blind":
             return [Release(v), SetSpeedMode(v, SpeedMode.defector())]
         style = self._drivers[v].style

@@ -62,6 +62,16 @@ class DriversConfig:
     #: others' junction risk is zeroed, as a complier's is under control. null: everybody
     #: keeps it (SUMO's own rules, as measured). See docs: "Matched-compliance baseline".
     sumo_rule_breaking: dict[str, float] | None = None
+    #: Speed advice (``control.pacing: advisory``) is followed this long after it is given
+    #: [s]: the time to notice a new advised speed and act on it (rounded up to whole
+    #: steps). 1 s assumes a driver who glances at an in-car display or a roadside sign
+    #: now and then and reacts at about a normal perception-reaction time; 0: at once.
+    advice_lag_s: float = 1.0
+    #: A driver follows advised speeds at its own share of them: 1 + advice_speed_noise *
+    #: N(0, 1), drawn once per driver (clipped at 3 standard deviations). 0.1 assumes
+    #: drivers keep an advised speed about as closely as they keep the speed limit
+    #: (SUMO's speedDev 0.1); 0: exactly. See ``drivers/advice.py``.
+    advice_speed_noise: float = 0.1
 
 
 #: Names of the defection triggers (``drivers/triggers.py``).
@@ -104,6 +114,12 @@ def check_driver_settings(strategy: str, drivers: DriversConfig) -> None:
     share = drivers.commandable_share
     if not 0.0 <= share <= 1.0:
         raise ScenarioError(f"drivers.commandable_share: must be in [0, 1], got {share}")
+    lag, noise = drivers.advice_lag_s, drivers.advice_speed_noise
+    if not 0.0 <= lag <= 60.0:
+        raise ScenarioError(f"drivers.advice_lag_s: must be in [0, 60], got {lag}")
+    if not 0.0 <= noise < 1.0 / 3.0:
+        # at 3 standard deviations a driver's share of the advice would reach 0
+        raise ScenarioError(f"drivers.advice_speed_noise: must be >= 0 and < 1/3, got {noise}")
     breaking = drivers.sumo_rule_breaking
     if breaking is None:
         return

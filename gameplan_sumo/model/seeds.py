@@ -22,6 +22,7 @@ Stream = Literal[
     "junction-risk",
     "deployment",
     "rule-breaking",
+    "advice",
 ]
 
 #: stream -> its child slot of the scenario seed (never reuse or renumber a slot).
@@ -34,6 +35,7 @@ STREAM_SLOTS: dict[str, int] = {
     "junction-risk": 5,  # drivers.junction_risk: independent: each driver's own risk draw
     "deployment": 6,  # drivers.commandable_share: which vehicles the controller can command
     "rule-breaking": 7,  # drivers.sumo_rule_breaking: who breaks SUMO's rules
+    "advice": 8,  # drivers.advice_speed_noise: each driver's share of advised speeds
 }
 
 

@@ -22,6 +22,7 @@ from ..control import StrategyContext, strategy_factory
 from ..control.deadlock import DeadlockDetector
 from ..control.events import RefusalAware, TurnOrderControl
 from ..control.registry import Controller
+from ..drivers.advice import AdviceFollowing
 from ..drivers.demand import ground_truth_frame
 from ..drivers.reactions import Deployment, Drivers
 from ..model.agents import ActiveAgentIndex
@@ -189,6 +190,9 @@ def _build_controller(
         zones,
         defect=s.compliance == "incentive",
         strategic_range_m=s.drivers.strategic_range_m,
+        advice=AdviceFollowing(
+            s.drivers.advice_lag_s, s.drivers.advice_speed_noise, s.seeds.rng("advice")
+        ),
     )
     drivers.connect(controller)  # hands hidden valuations to the labelled oracle ablation only
     return controller, drivers
@@ -233,7 +237,7 @@ def _simulate(
         if controller is not None:
             commands, withheld = deployment.split(controller.decide(snap))
             if drivers is not None and isinstance(controller, TurnOrderControl):
-                commands += drivers.step(snap, controller)
+                commands = drivers.follow(commands, snap) + drivers.step(snap, controller)
             refused = sim.apply(commands)
             if (refused or withheld) and isinstance(controller, RefusalAware):
                 controller.note_refused(refused + withheld, snap.time_s)
