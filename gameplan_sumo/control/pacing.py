@@ -55,18 +55,11 @@ def slots_s(
     crossing = {} if crossing is None else crossing
     out: dict[str, float] = {}
     through: list[tuple[Candidate, float]] = []  # earlier ones and when they get there
+    after_taken: dict[int | None, float] = {}  # movement -> when those on the junction let it
     for c in order:
-        free = 0.0 if c.link is not None else math.inf
-        for a, rear, length, speed in taken if c.link is not None else ():
-            if a is None or rear == -math.inf:
-                if a is None or model.conflict(a, c.link):
-                    free = math.inf  # where it is, or what it takes, is not known
-                continue
-            if not model.blocks(a, c.link, rear, length):
-                continue
-            clear = model.clear_after_m(a, c.link)
-            past = clear if clear is not None else model.path_length_of_m(a) - length
-            free = max(free, latest_s(past - rear, speed, length, model.box_speed_m_s(a)))
+        free = after_taken.get(c.link)
+        if free is None:
+            free = after_taken[c.link] = _free_of_taken_s(model, c.link, taken)
         for e, at_line_s in through:
             key = (e.link, c.link, e.length_m, e.box_speed_m_s)
             if key not in crossing:
@@ -79,6 +72,25 @@ def slots_s(
         soonest = earliest_s(c.to_stop_line_m - NEAR_STOP_LINE_M, c.speed_m_s)
         through.append((c, max(slot, soonest)))
     return out
+
+
+def _free_of_taken_s(model: JunctionModel, link: int | None, taken: list[Taken]) -> float:
+    """When the vehicles on the junction (``taken``) leave movement ``link`` free [s] (inf:
+    not known)."""
+    if link is None:
+        return math.inf
+    free = 0.0
+    for a, rear, length, speed in taken:
+        if a is None or rear == -math.inf:
+            if a is None or model.conflict(a, link):
+                return math.inf  # where it is, or what it takes, is not known
+            continue
+        if not model.blocks(a, link, rear, length):
+            continue
+        clear = model.clear_after_m(a, link)
+        past = clear if clear is not None else model.path_length_of_m(a) - length
+        free = max(free, latest_s(past - rear, speed, length, model.box_speed_m_s(a)))
+    return free
 
 
 def _crossing_s(model: JunctionModel, e: Candidate, link: int | None) -> float | None:
