@@ -1,8 +1,8 @@
 """Benchmark: the time of one step's decision at one busy junction, pacing on.
 
 Runs the bundled crossing (junction C) in libsumo at ``--veh-per-hour`` in all (2,000 by
-default, spread over its four approaches) under ``gameplan`` with ``control.pacing:
-advisory``, and records the controller as it was before each step's decision (a deep copy)
+default, spread over its four approaches) under ``--strategy`` (``gameplan`` by default) with
+``control.pacing: advisory``, and records the controller as it was before each step's decision (a deep copy)
 with that step's snapshot, for steps with at least ``--min-agents`` vehicles in range (on
 C's incoming lanes within ``control.pacing_lookahead_m`` of the stop line, or on the
 junction). Then, SUMO closed, it times ``decide(snapshot)`` on a fresh copy of each recorded
@@ -182,6 +182,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5, help="timings of each step a round")
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--strategy", default="gameplan", help="a turn-order strategy")
     ap.add_argument("--profile", action="store_true", help="cProfile report")
     ap.add_argument("--breakdown", action="store_true", help="CPU time by phase")
     ap.add_argument(
@@ -196,7 +197,7 @@ def main() -> None:
     scenario = load_scenario(
         "intersection",
         [
-            "strategy=gameplan",
+            f"strategy={args.strategy}",
             "control.pacing=advisory",
             f"demand.veh_per_hour={args.veh_per_hour / 4.0}",
             f"duration_s={args.duration}",
@@ -217,7 +218,7 @@ def main() -> None:
         raise SystemExit(f"no step had {args.min_agents} vehicles in range: raise --veh-per-hour")
     counts = [n for *_, n in samples]
     print(
-        f"commit {commit()}, crossing {JUNCTION}, {args.veh_per_hour:g} veh/h, gameplan, "
+        f"commit {commit()}, crossing {JUNCTION}, {args.veh_per_hour:g} veh/h, {args.strategy}, "
         f"pacing advisory, seed {args.seed}"
     )
     print(
