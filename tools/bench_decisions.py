@@ -31,6 +31,7 @@ from pathlib import Path
 
 from gameplan_sumo.config import load_scenario
 from gameplan_sumo.control.turns import TurnController
+from gameplan_sumo.model.commands import SetSpeed
 from gameplan_sumo.model.snapshot import Snapshot
 from gameplan_sumo.run import prepare_run, run
 from gameplan_sumo.run.loop import in_process_controller
@@ -217,6 +218,10 @@ def main() -> None:
     if not samples:
         raise SystemExit(f"no step had {args.min_agents} vehicles in range: raise --veh-per-hour")
     counts = [n for *_, n in samples]
+    advised = [
+        sum(isinstance(c, SetSpeed) and c.speed_m_s >= 0 for c in copy.deepcopy(ctl).decide(s))
+        for ctl, s, _ in samples
+    ]
     print(
         f"commit {commit()}, crossing {JUNCTION}, {args.veh_per_hour:g} veh/h, {args.strategy}, "
         f"pacing advisory, seed {args.seed}"
@@ -224,7 +229,8 @@ def main() -> None:
     print(
         f"{len(samples)} steps recorded (t {samples[0][1].time_s:g}..{samples[-1][1].time_s:g} "
         f"s), vehicles in range per step: median {statistics.median(counts):g}, "
-        f"min {min(counts)}, max {max(counts)}"
+        f"min {min(counts)}, max {max(counts)}; speed advice sent: {sum(advised)} "
+        f"(in {sum(a > 0 for a in advised)} steps)"
     )
     if args.profile:
         import cProfile
