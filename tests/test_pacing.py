@@ -55,7 +55,11 @@ def test_advice_brings_an_early_vehicle_to_its_slot_within_comfort_limits():
     assert pacer._target(fast, 6.0) == pytest.approx(14.0 - 0.75), "it brakes gently anyway"
     crawling = Candidate("b", "S_0", 1, "N_0", to_stop_line_m=30.0, speed_m_s=3.2)
     assert pacer._target(crawling, 30.0) is None, "not paced yet: left to its hold"
-    assert pacer._target(crawling, 30.0, paced=True) == 3.0, "paced: kept at the minimum"
+    assert pacer._target(crawling, 30.0, last=3.2) == 3.0, "paced: kept at the minimum"
+    # a driver slow to follow (still at 12 m/s, told 11.25 last): the ramp goes on from
+    # what it was told, so it brakes as gently as told once it follows
+    assert pacer._target(COMING, 10.0, last=11.25) == pytest.approx(11.25 - 0.75)
+    assert pacer._target(slow, 10.0, last=9.0) == pytest.approx(u), "slower than told"
     assert pacer._target(COMING, 40.0) is None, "below the minimum speed: it is held instead"
     assert pacer._target(COMING, 3.0) is None, "not early: no advice"
     assert pacer._target(STANDING, 5.0) is None, "at the line: the hold decides"

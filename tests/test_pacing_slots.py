@@ -114,11 +114,12 @@ def follow(pacer: Pacer, c: Candidate, slot_s: float, step_s: float) -> tuple[li
     from ``c`` with its slot ``slot_s`` from now: its speed each step [m/s], and when it gets
     within ``NEAR_STOP_LINE_M`` of the line [s]."""
     d, v, t, speeds = c.to_stop_line_m, c.speed_m_s, 0.0, [c.speed_m_s]
+    last = None
     while d > NEAR_STOP_LINE_M:
         here = Candidate(c.vehicle, c.lane, c.link, c.exit_lane, to_stop_line_m=d, speed_m_s=v)
-        target = pacer._target(here, slot_s - t)
-        if target is not None:
-            v = target
+        last = pacer._target(here, slot_s - t, last)
+        if last is not None:
+            v = last
         d -= v * step_s
         t += step_s
         speeds.append(v)

@@ -155,7 +155,7 @@ class Pacer:
         # a gentle braking step is always sent (or the vehicle would keep its last speed)
         resend = min(ADVICE_STEP_M_S, 0.5 * s.pacing_decel_m_s2 * self._step_s)
         for c in order:
-            target = self._target(c, slots[c.vehicle], c.vehicle in j.paced)
+            target = self._target(c, slots[c.vehicle], j.paced.get(c.vehicle))
             if target is None:
                 continue
             last = j.paced.get(c.vehicle)
@@ -186,16 +186,16 @@ class Pacer:
                 out.append(Candidate.of(v, i, snap, model, move, net.stop_line_m))
         return sorted(out, key=lambda c: c.to_stop_line_m)
 
-    def _target(self, c: Candidate, slot_s: float, paced: bool = False) -> float | None:
+    def _target(self, c: Candidate, slot_s: float, last: float | None = None) -> float | None:
         """This step's speed for ``c`` [m/s] on a plan that brings it near its stop line at
         ``slot_s``: brake at ``pacing_decel_m_s2`` to a crossing speed (see
         :func:`crossing_speed_m_s`) and keep it, lowered by at most that deceleration in a
-        step. Where no such plan exists (too close, too fast) it brakes at that
-        deceleration all the same (its hold stops it if need be). A plan below
-        ``pacing_min_speed_m_s``: one not ``paced`` yet is left to its hold, one paced keeps
-        that speed (not handed back to speed up and brake again). None: no advice (it would
-        not be early, the slot is not known, it is at the line, or it is left to its
-        hold)."""
+        step (from the speed it was told ``last``, if it is faster: None, not paced yet).
+        Where no such plan exists (too close, too fast) it brakes at that deceleration all
+        the same (its hold stops it if need be). A plan below ``pacing_min_speed_m_s``: one
+        not paced yet is left to its hold, one paced keeps that speed (not handed back to
+        speed up and brake again). None: no advice (it would not be early, the slot is not
+        known, it is at the line, or it is left to its hold)."""
         s = self.settings
         to_line = c.to_stop_line_m - NEAR_STOP_LINE_M
         if c.link is None or not math.isfinite(slot_s) or slot_s <= 0.0 or to_line <= 0.0:
@@ -203,13 +203,16 @@ class Pacer:
         v = c.speed_m_s
         if to_line / max(v, 0.1) >= slot_s:
             return None  # it gets there after its slot anyway
-        least, gentle = s.pacing_min_speed_m_s, v - s.pacing_decel_m_s2 * self._step_s
+        # a step of gentle braking from its speed, or from the speed it was told last if
+        # it is faster (a driver slow to follow gets the same ramp, late, not a flat one)
+        base = v if last is None else min(v, last)
+        least, gentle = s.pacing_min_speed_m_s, base - s.pacing_decel_m_s2 * self._step_s
         u = crossing_speed_m_s(to_line, v, slot_s, s.pacing_decel_m_s2)
         if u is not None and u >= least:
             return max(u, gentle)
         if u is None and gentle >= least:
             return gentle  # no plan (too close, too fast): it brakes gently all the same
-        return max(least, gentle) if paced and v >= least else None
+        return max(least, gentle) if last is not None and v >= least else None
 
     @staticmethod
     def restore(j: JunctionState, vehicles: Iterable[str]) -> list[Command]:
