@@ -8,11 +8,12 @@ junction past it, and every conflicting vehicle ahead of it in the turn order th
 control zone, within ``pacing_lookahead_m``, come after the whole turn order. A vehicle that
 would reach its stop line before its slot is given a plan, made again every step: brake at
 ``pacing_decel_m_s2`` to the crossing speed that brings it there at the slot and keep that
-speed (it is never told to speed up); where no such plan exists (too close, too fast) it
-brakes at that deceleration all the same. A vehicle that would have to go below
+speed (it is never told to speed up; the braking goes on from what it was told last, so a
+driver slow to follow gets the same ramp, late); where no such plan exists (too close, too
+fast) it brakes at that deceleration all the same. A vehicle that would have to go below
 ``pacing_min_speed_m_s`` is not paced (it stops at its hold, as without pacing); one already
-paced keeps that speed. The hold stays where it is: pacing only
-spares a stop where the slot comes in time, and the release rules still decide who goes.
+paced keeps that speed. The hold stays where it is: pacing only spares a stop where the
+slot comes in time, and the release rules still decide who goes.
 """
 
 from __future__ import annotations
