@@ -12,6 +12,7 @@ scratch area made again whenever a case deleted it."""
 from __future__ import annotations
 
 import itertools
+import json
 
 import pytest
 import schemathesis
@@ -42,6 +43,14 @@ CASES = [
 #: Operations whose schema-valid requests may still be refused: a registration's cross-field
 #: rules (``net_file`` or ``junctions``, links naming its lanes, ...) are no JSON Schema.
 SEMANTIC = {("POST", "/v1/areas"), ("PUT", "/v1/areas/{area_id}")}
+#: Answers that refuse a schema-violating case: schemathesis' defaults (where a 5xx then
+#: fails ``not_a_server_error``)...
+REFUSED = ["400", "401", "403", "404", "405", "406", "409", "415", "422", "428", "429", "5xx"]
+#: ... and 413, the service's documented answer to a body above ``max_body_bytes`` (refused
+#: unread) or a batch above ``max_vehicles_per_batch``, which a list one item past its
+#: ``maxItems`` (10,001 vehicles, 100,001 crossings, ...) often is.
+REFUSED += ["413"]
+CHECKS = {"checks": {"negative_data_rejection": {"expected-statuses": REFUSED}}}
 CLOCK = itertools.count(1)
 #: (method, path) -> [cases sent, answered 2xx] for positive cases.
 ACCEPTED: dict[tuple[str, str], list[int]] = {}
@@ -69,7 +78,7 @@ def service_url(tmp_path_factory):
 def served_schema(service_url):
     status, doc = send(service_url, "GET", "/openapi.json", token=TOKEN)
     assert status == 200
-    return schemathesis.openapi.from_dict(doc)
+    return schemathesis.openapi.from_dict(doc, config=schemathesis.Config.from_dict(CHECKS))
 
 
 def aim(case, service_url, method, path, mode) -> dict[str, str]:
@@ -171,3 +180,113 @@ def test_valid_traffic_always_gets_a_documented_answer(service_url, steps, strat
 def test_the_service_still_answers_after_fuzzing(service_url):
     status, health = send(service_url, "GET", "/healthz", token=TOKEN)
     assert status == 200 and health["status"] == "ok"
+
+
+#: An id of the batch below, as the fuzzer drew it (non-ASCII, one astral character).
+DRAWN = "\x99\u00f1\U0008af4b\u00e8"
+#: The batch that made ``POST /v1/observations`` negative fail now and then (caught by
+#: running that case with 3,000 examples): ``vehicles`` and ``left`` one past their
+#: ``maxItems`` (10,001 copies each), 2,170,335 bytes as JSON, above ``max_body_bytes``
+#: (2 MiB). The service refused it unread with 413 ``body-too-large``, as it documents.
+OVERSIZED_BATCH = {
+    "area": DRAWN,
+    "left": ["Y\u00ef\u00f0\U0008af4b"] * 10_001,
+    "time_s": 1.401298464324817e-45,
+    "vehicles": [
+        {
+            "heading_deg": 0.0,
+            "id": DRAWN,
+            "lane": DRAWN,
+            "lane_pos_m": 0.0,
+            "speed_m_s": 0.0,
+            "x_m": 0.0,
+            "y_m": 0.0,
+            "after_next_edge": "",
+        }
+    ]
+    * 10_001,
+    "complete": False,
+}
+#: The same kind under 2 MiB (970,139 bytes; made, not drawn): read, then refused with 413
+#: ``batch-too-large`` for its 10,001 vehicles (above ``max_vehicles_per_batch``).
+LONG_BATCH = {
+    "time_s": 1.0,
+    "area": "x",
+    "vehicles": [
+        {
+            "id": "a",
+            "x_m": 0,
+            "y_m": 0,
+            "speed_m_s": 0,
+            "heading_deg": 0,
+            "lane": "a",
+            "lane_pos_m": 0,
+        }
+    ]
+    * 10_001,
+}
+
+
+def labelled_negative(operation, body: dict, too_long: tuple[str, ...]):
+    """A case sending ``body``, labelled as the fuzzer labels a schema-violating one (body
+    negative: ``maxItems`` broken at each of ``too_long``), so that every check judges it
+    as in the fuzz. Schemathesis has no public way to label a case: its internals."""
+    from schemathesis.core.mutations import Mutation, MutationChannel, OperatorKind
+    from schemathesis.core.parameters import ParameterLocation
+    from schemathesis.generation.meta import (
+        CaseMetadata,
+        ComponentInfo,
+        FuzzingPhaseData,
+        GenerationInfo,
+        PhaseInfo,
+        TestPhase,
+    )
+
+    at = ParameterLocation.BODY
+    negative = GenerationMode.NEGATIVE
+    mutations = tuple(
+        Mutation(
+            path=(name,),
+            parameter_location=at,
+            schema_pointer=f"/properties/{name}",
+            channel=MutationChannel.SCHEMA,
+            operator=OperatorKind.NEGATE_CONSTRAINTS,
+            keywords=("maxItems",),
+            parameter=name,
+            original_value=None,
+            new_value=None,
+        )
+        for name in too_long
+    )
+    described = "\n".join(f"- violates `maxItems` at /properties/{name}" for name in too_long)
+    phase = FuzzingPhaseData(described, None, at, None, mutations)
+    meta = CaseMetadata(
+        generation=GenerationInfo(time=0.0, mode=negative),
+        components={at: ComponentInfo(mode=negative)},
+        phase=PhaseInfo(name=TestPhase.FUZZING, data=phase),
+    )
+    return operation.Case(body=body, media_type="application/json", _meta=meta)
+
+
+@pytest.mark.parametrize(
+    "body,too_long,code",
+    [
+        (OVERSIZED_BATCH, ("vehicles", "left"), "body-too-large"),
+        (LONG_BATCH, ("vehicles",), "batch-too-large"),
+    ],
+    ids=["oversized", "long"],
+)
+def test_an_invalid_batch_above_the_limits_is_refused_with_413(
+    served_schema, service_url, body, too_long, code
+):
+    """The fuzz's flake, replayed: such a batch, sent as the fuzzer sends a schema-violating
+    case and judged by every check, gets 413 problem+json naming the limit (no 5xx), which
+    counts as a refusal (schemathesis' defaults said "Schema-violating request accepted")."""
+    operation = served_schema["/v1/observations"]["POST"]
+    case = labelled_negative(operation, body, too_long)
+    auth = aim(case, service_url, "POST", "/v1/observations", GenerationMode.NEGATIVE)
+    response = case.call_and_validate(base_url=service_url, headers=auth)
+    assert response.request.body == json.dumps(body).encode()
+    assert response.status_code == 413, response.text
+    assert response.headers["content-type"] == ["application/problem+json"]
+    assert response.json()["code"] == code
