@@ -7,7 +7,12 @@ Bounded: a few dozen examples per operation and mode against one real server pro
 Cases are pointed at registered areas with their keys: observations and defections at
 area ``x`` (positive observations get an increasing ``time_s`` and unique vehicle ids, so
 that they reach the controller and are accepted); replacing, resetting and deleting at a
-scratch area made again whenever a case deleted it."""
+scratch area made again whenever a case deleted it.
+
+Schema-violating cases must be refused; 413 (a body or batch above the service's limits)
+counts as a refusal, which schemathesis' default list does not say. A failure of
+``test_no_input_gets_a_server_error`` is any failed check, not only a 5xx: its report names
+the check (``ST201 Schema-violating request accepted``, ...) and the status (``[413]``)."""
 
 from __future__ import annotations
 
