@@ -42,10 +42,15 @@ def threaded_server(app):
         thread.join(10)
 
 
+#: The deadline of the deadline test [s]; the others have 60 s (a process's first gameplan
+#: decision imports scipy.signal: 0.55 s at load 2.5, a 503 under a 0.3 s deadline).
+DEADLINE_S = 0.3
+
+
 @pytest.fixture(scope="module")
 def served():
     settings = ServiceSettings(
-        lease_s=1.0, decision_deadline_s=0.3, max_component_vehicles=10, max_radius_m=50.0
+        lease_s=1.0, decision_deadline_s=60.0, max_component_vehicles=10, max_radius_m=50.0
     )
     app = create_app(settings)
     with threaded_server(app) as url:
@@ -162,6 +167,8 @@ def test_a_decision_past_its_deadline_is_503_and_the_area_stays_consistent(serve
         return decide(snapshot)
 
     controller.decide = slowly
+    decisions = app.state.decisions
+    decisions.deadline_s, usual_s = DEADLINE_S, decisions.deadline_s
     try:
         body = batch("slow", 1.0)
         status, error, headers = call(url, "POST", "/v1/observations", body, key=slow["key"])
@@ -174,6 +181,7 @@ def test_a_decision_past_its_deadline_is_503_and_the_area_stays_consistent(serve
         assert status == 200 and answer["status"] == "repeated"  # applied once, in full
         assert call(url, "GET", "/v1/areas/slow")[1]["last_time_s"] == 1.0
     finally:
+        decisions.deadline_s = usual_s
         for a in (slow, quick):
             call(url, "DELETE", f"/v1/areas/{a['area']}", key=a["key"])
 
