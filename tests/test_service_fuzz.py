@@ -235,42 +235,46 @@ LONG_BATCH = {
 def labelled_negative(operation, body: dict, too_long: tuple[str, ...]):
     """A case sending ``body``, labelled as the fuzzer labels a schema-violating one (body
     negative: ``maxItems`` broken at each of ``too_long``), so that every check judges it
-    as in the fuzz. Schemathesis has no public way to label a case: its internals."""
-    from schemathesis.core.mutations import Mutation, MutationChannel, OperatorKind
-    from schemathesis.core.parameters import ParameterLocation
-    from schemathesis.generation.meta import (
-        CaseMetadata,
-        ComponentInfo,
-        FuzzingPhaseData,
-        GenerationInfo,
-        PhaseInfo,
-        TestPhase,
-    )
-
-    at = ParameterLocation.BODY
-    negative = GenerationMode.NEGATIVE
-    mutations = tuple(
-        Mutation(
-            path=(name,),
-            parameter_location=at,
-            schema_pointer=f"/properties/{name}",
-            channel=MutationChannel.SCHEMA,
-            operator=OperatorKind.NEGATE_CONSTRAINTS,
-            keywords=("maxItems",),
-            parameter=name,
-            original_value=None,
-            new_value=None,
+    as in the fuzz. Schemathesis has no public way to label a case: this uses its internals
+    (4.x), and skips, saying so, where a release has moved them."""
+    try:
+        from schemathesis.core.mutations import Mutation, MutationChannel, OperatorKind
+        from schemathesis.core.parameters import ParameterLocation
+        from schemathesis.generation.meta import (
+            CaseMetadata,
+            ComponentInfo,
+            FuzzingPhaseData,
+            GenerationInfo,
+            PhaseInfo,
+            TestPhase,
         )
-        for name in too_long
-    )
-    described = "\n".join(f"- violates `maxItems` at /properties/{name}" for name in too_long)
-    phase = FuzzingPhaseData(described, None, at, None, mutations)
-    meta = CaseMetadata(
-        generation=GenerationInfo(time=0.0, mode=negative),
-        components={at: ComponentInfo(mode=negative)},
-        phase=PhaseInfo(name=TestPhase.FUZZING, data=phase),
-    )
-    return operation.Case(body=body, media_type="application/json", _meta=meta)
+
+        at = ParameterLocation.BODY
+        negative = GenerationMode.NEGATIVE
+        mutations = tuple(
+            Mutation(
+                path=(name,),
+                parameter_location=at,
+                schema_pointer=f"/properties/{name}",
+                channel=MutationChannel.SCHEMA,
+                operator=OperatorKind.NEGATE_CONSTRAINTS,
+                keywords=("maxItems",),
+                parameter=name,
+                original_value=None,
+                new_value=None,
+            )
+            for name in too_long
+        )
+        described = "\n".join(f"- violates `maxItems` at /properties/{name}" for name in too_long)
+        phase = FuzzingPhaseData(described, None, at, None, mutations)
+        meta = CaseMetadata(
+            generation=GenerationInfo(time=0.0, mode=negative),
+            components={at: ComponentInfo(mode=negative)},
+            phase=PhaseInfo(name=TestPhase.FUZZING, data=phase),
+        )
+        return operation.Case(body=body, media_type="application/json", _meta=meta)
+    except (ImportError, TypeError) as exc:  # pragma: no cover - another schemathesis
+        pytest.skip(f"schemathesis {schemathesis.__version__} labels cases otherwise: {exc}")
 
 
 @pytest.mark.parametrize(
