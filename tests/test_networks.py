@@ -15,6 +15,8 @@ EXPECTED = {
     "intersection": ({"C"}, 8, 12),
     "intersection_allway_stop": ({"C"}, 8, 12),
     "intersection_priority": ({"C"}, 8, 12),
+    # signalized: left to SUMO (signals: remove / allway_stop hand it to the controller)
+    "intersection_signal": (set(), 8, 12),
     "roundabout": ({"RN", "RW", "RS", "RE"}, 2, 16),
     "merge": ({"Z"}, 3, 2),
     # ring A-B-C-D: every arm reaches the four exits round the ring (no U-turns)

@@ -90,6 +90,14 @@ BUNDLED: dict[str, NetworkSource] = {
             "4-way crossing as 'intersection', E-W road has priority (junction C)",
         ),
         NetworkSource(
+            "intersection_signal",
+            "intersection",
+            "traffic_light.nod.xml",
+            "intersection.edg.xml",
+            None,
+            "4-way crossing as 'intersection', signalized (netconvert's program; junction C)",
+        ),
+        NetworkSource(
             "roundabout",
             "roundabout",
             "roundabout.nod.xml",
