@@ -40,6 +40,23 @@ STANDING_M_S = 1.0
 _NOT_ON_IT: Occupant = (-math.inf, 0.0, 0.0)
 
 
+class _HeldFront:
+    """Per incoming lane, how far along it the foremost held vehicle is [m] (-inf: none),
+    worked out once per lane and step."""
+
+    def __init__(self, held: set[str], snap: Snapshot, on_lanes: dict[str, list[int]]):
+        self.held, self.snap, self.on_lanes = held, snap, on_lanes
+        self._front: dict[str, float] = {}
+
+    def of(self, lane: str) -> float:
+        front = self._front.get(lane)
+        if front is None:
+            ids, pos_of = self.snap.ids, self.snap.lane_pos_m
+            held = [float(pos_of[k]) for k in self.on_lanes.get(lane, ()) if ids[k] in self.held]
+            front = self._front[lane] = max(held, default=-math.inf)
+        return front
+
+
 @dataclass
 class JunctionState:
     """Mutable per-junction state of the controller."""
@@ -113,12 +130,13 @@ class JunctionState:
             return {}, frozenset()
         model, out, queued = self.model, {}, set()
         pos_of = snap.lane_pos_m
+        front = _HeldFront(self.held, snap, on_lanes)
         for v, link in list(self.released.items()):
             i = index_of.get(v)
             if i is None:
                 continue
             lane, pos = snap.lane[i], float(pos_of[i])
-            if self._behind_a_hold(snap, on_lanes, i, link):
+            if self._behind_a_hold(snap, i, link, front):
                 queued.add(v)
                 continue
             if not model.path_length_m:
@@ -134,24 +152,22 @@ class JunctionState:
                 out[v] = (rear, length, float(snap.speed_m_s[i]))
         return out, frozenset(queued)
 
-    def _behind_a_hold(
-        self, snap: Snapshot, on_lanes: dict[str, list[int]], i: int, link: int | None
-    ) -> bool:
+    def _behind_a_hold(self, snap: Snapshot, i: int, link: int | None, front: _HeldFront) -> bool:
         """Is released vehicle ``i`` of ``snap`` queued behind a held one: ahead of it on its
         lane, or (on its way to the approach its movement ``link`` starts from: on a feeder,
         or through another junction) anywhere on that approach?"""
-        held, ids, pos_of, lane = self.held, snap.ids, snap.lane_pos_m, snap.lane[i]
-        if any(pos_of[k] > pos_of[i] and ids[k] in held for k in on_lanes.get(lane, ())):
+        lane = snap.lane[i]
+        if front.of(lane) > snap.lane_pos_m[i]:
             return True
         if link is None:
             return False
         start = self.model.links_by_index()[link].from_lane
-        coming = self.model.fed_by(lane) == start or (
-            lane not in on_lanes
-            and bool(snap.next_edge)
-            and snap.next_edge[i] == Lane.of(start).edge
-        )
-        return lane != start and coming and any(ids[k] in held for k in on_lanes.get(start, ()))
+        if lane == start or front.of(start) == -math.inf:
+            return False
+        if self.model.fed_by(lane) == start:
+            return True
+        upstream = lane not in front.on_lanes and bool(snap.next_edge)
+        return upstream and snap.next_edge[i] == Lane.of(start).edge
 
     def forget(self, vehicle: str) -> None:
         """``vehicle`` is gone (left, teleported or removed): no hold, no waiting time."""
