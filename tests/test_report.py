@@ -7,8 +7,9 @@ import pytest
 from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
+from gameplan_sumo.study.paired import comparisons
 from gameplan_sumo.study.report import accuracy_table, auctions_table
-from gameplan_sumo.study.tables import comparisons, summary_long
+from gameplan_sumo.study.tables import summary_long
 
 
 def runs() -> pd.DataFrame:

@@ -26,11 +26,12 @@ from ..model.errors import ScenarioError
 from ..run.files import write_atomic, write_text
 from .compare_figure import plot_compare
 from .junction_diff import junction_differences, junction_markdown, junction_runs
+from .paired import comparisons, families_text
 from .pool import ExecutorFactory
 from .report import fixed_text
 from .sweep import content_key, run_sweep
 from .sweep_checks import check_runs
-from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, comparisons, summary_long
+from .tables import INTERVALS, METRIC_BY_KEY, MIN_SEEDS, summary_long
 
 #: The per-junction table beside ``compare.csv``.
 JUNCTION_TABLE = "compare_junctions.csv"
@@ -179,16 +180,18 @@ def run_compare(
 
 def comparison_table(runs: pd.DataFrame, baseline: str, strategies: Sequence[str]) -> pd.DataFrame:
     """One row per strategy and metric: mean, ci_low, ci_high, n, interval, and against the
-    baseline on common seeds: mean_difference, p_value, p_adjusted (Holm)."""
+    baseline on common seeds: mean_difference, p_value, p_adjusted (Holm across every
+    test of the table of the metric's endpoint class: ``paired.comparisons``)."""
     done = runs[runs["status"] == "done"] if "status" in runs else runs
     if done.empty:
         return pd.DataFrame()
     long = summary_long(done)
     long = long[long["metric"].isin(COMPARE_METRICS)]
-    tests = comparisons(done, baseline)
+    tests = comparisons(done, baseline, COMPARE_METRICS)
     long = long.rename(columns={"param.strategy": "strategy"}).drop(columns=["block"])
     if not tests.empty:
         keep = ["metric", "strategy", "mean_difference", "p_value", "p_adjusted"]
+        keep += ["holm_family", "family_tests"]
         long = long.merge(tests[keep], on=["metric", "strategy"], how="left")
     order = {m: k for k, m in enumerate(COMPARE_METRICS)}
     rank = {s: k for k, s in enumerate(strategies)}
@@ -246,16 +249,18 @@ def _cell(row: pd.Series, digits: int = 2) -> str:
 def _difference(row: pd.Series | None) -> str:
     if row is None or "mean_difference" not in row or pd.isna(row["mean_difference"]):
         return ""
-    p = row["p_adjusted"]
-    shown = "n/a" if pd.isna(p) else f"{p:.3f}"
-    return f"{row['mean_difference']:+.2f} (p {shown})"
+    p, adjusted = row["p_value"], row["p_adjusted"]
+    if pd.isna(p):
+        return f"{row['mean_difference']:+.2f} (p n/a)"
+    return f"{row['mean_difference']:+.2f} (p {p:.3f}; Holm {adjusted:.3f})"
 
 
 def comparison_markdown(
     table: pd.DataFrame, runs: pd.DataFrame, baseline: str, strategies: Sequence[str]
 ) -> str:
     """Metrics as rows, strategies as columns (mean [95 % interval]), then each other
-    strategy's difference to the baseline with its Holm-adjusted p value; a caption."""
+    strategy's difference to the baseline with its p value and Holm-adjusted p value; a
+    caption naming the Holm families."""
     others = [s for s in strategies if s != baseline]
     head = ["metric", *strategies, *(f"{s} - {baseline}" for s in others)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -272,12 +277,14 @@ def comparison_markdown(
     for key in ("duration_s", "demand_mode", "aggressive_share", "step_length_s"):
         if key in runs and runs[key].astype(str).nunique() == 1 and f"param.{key}" not in runs:
             fixed.append(f"`{key}={runs[key].iloc[0]}`")
+    tested = "holm_family" in table
     caption = (
         f"Mean [95 % interval] over n = {len(seeds)} seeds: "
         + "; ".join(INTERVALS[k] for k in sorted(methods))
         + f". Differences: strategy minus {baseline} on the same seeds, mean difference "
-        "(Wilcoxon signed-rank p value, Holm-adjusted across the strategies of a metric). "
-        "Conflicts are vehicle pairs from SUMO's SSM device; welfare v/t only under an auction. "
+        "(Wilcoxon signed-rank p value; Holm-adjusted p value). "
+        + (families_text(table[table["holm_family"].notna()]) + " " if tested else "")
+        + "Conflicts are vehicle pairs from SUMO's SSM device; welfare v/t only under an auction. "
         "Throughput on the demand period: vehicles arrived per hour of duration_s (the demand "
         "itself when every vehicle arrives)."
     )

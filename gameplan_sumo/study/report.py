@@ -7,7 +7,8 @@
   one narrow table per metric family (one row per cell), each with a caption;
 - ``comparisons.csv|md``: every strategy against the baseline (``--baseline``; default
   ``sumo``, the do-nothing case, when the sweep has it) on common seeds (mean difference,
-  Wilcoxon signed-rank p value, Holm-adjusted p value, n);
+  Wilcoxon signed-rank p value, Holm-adjusted p value, n), Holm across the report's whole
+  family of each endpoint class (``paired``), the families listed above the table;
 - ``auctions_table.md``: the paper's ``comp_auctions`` shape: strategies x (block: value), the
   share of episodes with a collision [%] (per 1000 vehicles for flow runs);
 - ``accuracy_table.md``: the paper's ``accuracy`` shape: strategies x vehicles per episode,
@@ -28,6 +29,7 @@ import pandas as pd
 from ..model.errors import ScenarioError
 from ..run.files import SUMMARY, SWEEP_RUNS, write_atomic, write_text
 from .figures import save_figure
+from .paired import comparisons, families, families_text
 from .runs_table import VALUE_PREFIX, read_runs, read_summary
 from .tables import (
     FAMILIES,
@@ -37,7 +39,6 @@ from .tables import (
     MIN_SEEDS,
     Metric,
     cell_keys,
-    comparisons,
     constant_params,
     summary_long,
     thin_cells,
@@ -293,10 +294,12 @@ def write_report(out_dir: Path, baseline: str | None = None) -> Report:
         )
         caption = (
             f"Each strategy minus {baseline} on the same seeds (same demand and drivers): mean "
-            "difference, Wilcoxon signed-rank p value, Holm-adjusted across the strategies of a "
-            "cell and metric; n = common seeds."
+            "difference, Wilcoxon signed-rank p value (p_value, unadjusted) and p_adjusted; "
+            f"n = common seeds. {families_text(comp)}"
         )
-        report.files.append(write_text(folder / "comparisons.md", _markdown(comp, caption)))
+        head = "## Holm families\n\n" + _markdown(families(comp))
+        text = head + "\n## Comparisons\n\n" + _markdown(comp, caption)
+        report.files.append(write_text(folder / "comparisons.md", text))
     for name, table, metrics in (
         ("auctions_table", auctions_table(runs), [_paper_metric(runs)]),
         ("accuracy_table", accuracy_table(runs), [METRIC_BY_KEY["episode_collision_rate"]]),

@@ -16,10 +16,7 @@ import pandas as pd
 
 from .stats import (
     Estimate,
-    PairedComparison,
     bounded_estimate,
-    holm,
-    paired_test,
     proportion_estimate,
     rate_estimate,
 )
@@ -48,6 +45,9 @@ class Metric:
     bounds: tuple[float, float] = (-math.inf, math.inf)
     #: The table it is shown in (one narrow table per family).
     family: str = "other"
+    #: Its endpoint class (``ENDPOINT_CLASSES``): each class is one Holm family of paired
+    #: tests across a report's every cell and comparison.
+    endpoint: Literal["primary", "secondary", "exploratory"] = "exploratory"
 
     def estimate(self, cell: pd.DataFrame) -> Estimate:
         if self.kind == "proportion":
@@ -81,6 +81,11 @@ SAFETY, DEADLOCKS, DELAY, ARRIVALS, BEHAVIOUR, ENERGY = (
     "drivers and auctions",
     "stops, fuel and emissions",
 )
+#: The endpoint classes pre-registered for issue 19 (docs/results/factorial/README.md,
+#: "Endpoints (fixed)": primary serious TTC conflicts, defections, collisions; secondary time
+#: loss and throughput), and every other figure, not pre-registered. Each is its own Holm
+#: family (:func:`gameplan_sumo.study.paired.comparisons`).
+ENDPOINT_CLASSES = ("primary", "secondary", "exploratory")
 #: The families in the order a report shows them (one narrow table each).
 FAMILIES = (SAFETY, DEADLOCKS, DELAY, ARRIVALS, ENERGY, BEHAVIOUR)
 NON_NEGATIVE = (0.0, math.inf)
@@ -123,6 +128,7 @@ METRICS: tuple[Metric, ...] = (
         denominator="vehicles_departed",
         per=1000,
         family=SAFETY,
+        endpoint="primary",
     ),
     Metric(
         "collisions_per_100_auctions",
@@ -143,6 +149,7 @@ METRICS: tuple[Metric, ...] = (
         denominator="vehicles_departed",
         per=1000,
         family=SAFETY,
+        endpoint="primary",
     ),
     Metric(
         "pet_conflicts_per_1000_veh",
@@ -180,7 +187,7 @@ METRICS: tuple[Metric, ...] = (
         family=DEADLOCKS,
     ),
     Metric("forced_releases", "watchdog releases", "per run", "count", family=DEADLOCKS),
-    Metric("defections", "defections", "per run", "count", family=BEHAVIOUR),
+    Metric("defections", "defections", "per run", "count", family=BEHAVIOUR, endpoint="primary"),
     Metric(
         "time_welfare",
         "welfare v/t",
@@ -205,7 +212,15 @@ METRICS: tuple[Metric, ...] = (
         bounds=NON_NEGATIVE,
         family=BEHAVIOUR,
     ),
-    Metric("mean_time_loss_s", "mean time loss", "s", "mean", bounds=NON_NEGATIVE, family=DELAY),
+    Metric(
+        "mean_time_loss_s",
+        "mean time loss",
+        "s",
+        "mean",
+        bounds=NON_NEGATIVE,
+        family=DELAY,
+        endpoint="secondary",
+    ),
     Metric(
         "total_delay_veh_h",
         "total delay (every planned vehicle)",
@@ -253,6 +268,7 @@ METRICS: tuple[Metric, ...] = (
         "mean",
         bounds=NON_NEGATIVE,
         family=ARRIVALS,
+        endpoint="secondary",
     ),
 )
 METRIC_BY_KEY = {m.key: m for m in METRICS}
@@ -327,56 +343,6 @@ def summary_long(runs: pd.DataFrame) -> pd.DataFrame:
                 }
             )
     return pd.DataFrame(rows)
-
-
-def comparisons(runs: pd.DataFrame, baseline: str = "gameplan") -> pd.DataFrame:
-    """Every strategy against ``baseline`` on common seeds, per cell (block and parameters
-    other than the strategy) and metric: mean difference (strategy - baseline), Wilcoxon
-    signed-rank p value, Holm-adjusted across the strategies of that cell and metric, n."""
-    if "param.strategy" not in runs or baseline not in set(runs["param.strategy"]):
-        return pd.DataFrame()
-    runs = with_derived(runs)
-    keys = [k for k in cell_keys(runs) if k != "param.strategy"]
-    metrics = [m for m in METRICS if m.usable(runs)]
-    rows = []
-    for cell, g in runs.groupby(keys, dropna=False, sort=False):
-        base = dict(zip(keys, cell if isinstance(cell, tuple) else (cell,), strict=True))
-        by_strategy = {s: gs for s, gs in g.groupby("param.strategy", sort=False)}
-        if baseline not in by_strategy:
-            continue
-        for m in metrics:
-            ref = _per_seed(by_strategy[baseline], m)
-            family: list[tuple[str, PairedComparison]] = []
-            for strategy, gs in by_strategy.items():
-                if strategy == baseline:
-                    continue
-                family.append((strategy, paired_test(_per_seed(gs, m), ref)))
-            if not family:
-                continue
-            adjusted = holm([c.p_value for _, c in family])
-            for (strategy, c), p_adj in zip(family, adjusted, strict=True):
-                if c.n == 0:
-                    continue
-                rows.append(
-                    {
-                        **base,
-                        "metric": m.key,
-                        "unit": m.unit,
-                        "strategy": strategy,
-                        "baseline": baseline,
-                        "mean_difference": c.mean_difference,
-                        "p_value": c.p_value,
-                        "p_adjusted": p_adj,
-                        "n": c.n,
-                        "test": "Wilcoxon signed-rank, Holm-adjusted",
-                    }
-                )
-    return pd.DataFrame(rows)
-
-
-def _per_seed(cell: pd.DataFrame, m: Metric) -> dict[int, float]:
-    values = cell[m.key].astype(float) * m.scale
-    return {int(s): float(v) for s, v in zip(cell["seed"], values, strict=True) if not np.isnan(v)}
 
 
 def thin_cells(runs: pd.DataFrame) -> list[str]:
