@@ -101,6 +101,7 @@ def test_the_report_states_each_family_and_keeps_the_unadjusted_p(tmp_path):
     assert "secondary: 8 tests (mean_time_loss_s;" in text
     assert "exploratory (every figure not pre-registered): 16 tests (collisions, deadlocks;" in text
     assert "40 tests in all" in text and "docs/results/factorial/README.md" in text
+    assert "Holm family secondary: 8 tests on at most 8 seeds" in text
     csv = pd.read_csv(tmp_path / "report" / "comparisons.csv")
     assert {"p_value", "p_adjusted", "holm_family", "family_tests"} <= set(csv.columns)
     claim = the_claim(csv)
@@ -120,3 +121,15 @@ def test_compare_shows_both_p_values_and_names_its_families():
     # defections: p = 2 / 256; primary family = defections and collisions x 2 strategies
     assert "+1.35 (p 0.008; Holm 0.031)" in text
     assert "primary: 4 tests (collisions_per_1000_veh, defections;" in text
+
+
+def test_a_family_out_of_reach_of_its_seeds_is_named():
+    from gameplan_sumo.study.paired import out_of_reach
+
+    comp = comparisons(runs(), "gameplan")
+    # 8 seeds: p >= 2 / 256; 8 tests a family: 8 * 2 / 256 = 0.0625, nothing can pass
+    warnings = out_of_reach(comp)
+    assert len(warnings) == 3 and "primary: 8 tests on at most 8 seeds" in warnings[0]
+    assert "needs 9 seeds or more" in warnings[0]
+    two_cells = runs()[lambda d: d["block"].isin(["c1", "c2"])]  # 4 * 2 / 256 < 0.05
+    assert out_of_reach(comparisons(two_cells, "gameplan")) == []

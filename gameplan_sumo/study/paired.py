@@ -140,3 +140,25 @@ def families_text(comp: pd.DataFrame) -> str:
         + "; ".join(parts)
         + ". The unadjusted p value is beside it."
     )
+
+
+#: The level a Holm-adjusted p value is read against.
+ALPHA = 0.05
+
+
+def out_of_reach(comp: pd.DataFrame) -> list[str]:
+    """Families where no test can reach a Holm-adjusted p < ALPHA: with n common seeds the
+    two-sided Wilcoxon signed-rank test cannot go below 2 / 2**n (every seed the same sign),
+    and Holm multiplies the smallest p by the family's size; each with the seeds it needs."""
+    out = []
+    for _, f in families(comp).iterrows():
+        g = comp[comp["holm_family"] == f["holm_family"]]
+        n, tests = int(g["n"].max()), int(f["tests"])
+        if tests and tests * 2.0 / 2**n >= ALPHA:
+            need = next(k for k in range(n, 64) if tests * 2.0 / 2**k < ALPHA)
+            out.append(
+                f"Holm family {f['holm_family']}: {tests} tests on at most {n} seeds, and the "
+                f"paired test cannot go below p = {2 / 2**n:.2g}: no test of this family can "
+                f"reach an adjusted p < {ALPHA} (that needs {need} seeds or more)"
+            )
+    return out

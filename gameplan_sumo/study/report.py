@@ -29,7 +29,7 @@ import pandas as pd
 from ..model.errors import ScenarioError
 from ..run.files import SUMMARY, SWEEP_RUNS, write_atomic, write_text
 from .figures import save_figure
-from .paired import comparisons, families, families_text
+from .paired import comparisons, families, families_text, out_of_reach
 from .runs_table import VALUE_PREFIX, read_runs, read_summary
 from .tables import (
     FAMILIES,
@@ -289,6 +289,8 @@ def write_report(out_dir: Path, baseline: str | None = None) -> Report:
         report.files.append(write_text(folder / "summary.md", summary_markdown(runs, long)))
     comp = comparisons(runs, baseline) if baseline else pd.DataFrame()
     if not comp.empty:
+        unreachable = out_of_reach(comp)
+        report.warnings += unreachable
         report.files.append(
             write_atomic(folder / "comparisons.csv", lambda p: comp.to_csv(p, index=False))
         )
@@ -298,6 +300,7 @@ def write_report(out_dir: Path, baseline: str | None = None) -> Report:
             f"n = common seeds. {families_text(comp)}"
         )
         head = "## Holm families\n\n" + _markdown(families(comp))
+        head += "".join(f"\n{w}.\n" for w in unreachable)
         text = head + "\n## Comparisons\n\n" + _markdown(comp, caption)
         report.files.append(write_text(folder / "comparisons.md", text))
     for name, table, metrics in (
