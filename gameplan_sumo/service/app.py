@@ -9,6 +9,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+from urllib.parse import quote
 
 from fastapi import APIRouter, FastAPI, Path, Query, Request, Security
 from fastapi.exceptions import RequestValidationError
@@ -23,16 +24,16 @@ from .building import NetworkReader
 from .decisions import Decisions
 from .errors import ServiceError, problem
 from .guard import Guard
+from .ids import AREA_ID_MAX, AREA_ID_PATTERN, Id
 from .metrics import ServiceMetrics
 from .openapi import document, request_body
-from .parsing import area_named, parse_batch
+from .parsing import area_named, json_fault, parse_batch
 from .registry import Areas
 from .schema import (
     AreaList,
     AreaState,
     DefectionAnswer,
     DefectionReport,
-    Id,
     ObservationAnswer,
     ObservationBatch,
     Registration,
@@ -53,7 +54,12 @@ area_key = APIKeyHeader(
 #: Observation bodies whose area is not named first are read on the event loop up to this
 #: size (tens of vehicles, well under a millisecond); larger ones on a reader thread [bytes].
 INLINE_BODY_BYTES = 16 * 1024
-AreaPath = Path(description="The area's id.", max_length=128)
+AreaPath = Path(
+    description="The area's id (no '/', not '.' or '..').",
+    min_length=1,
+    max_length=AREA_ID_MAX,
+    pattern=AREA_ID_PATTERN,
+)
 VehicleQuery = Query(None, description="Add this vehicle's latest behaviour score.")
 
 
@@ -88,6 +94,7 @@ def create_app(
         version=__version__,
         description="GamePlan junction auctions over observed vehicles (docs/service.md).",
         lifespan=lifespan,
+        redirect_slashes=False,  # no answer names another resource than the one asked
     )
     app.state.areas, app.state.metrics, app.state.decisions = areas, metrics, decisions
     app.add_middleware(Guard, settings=settings, metrics=metrics, token=token, hosts=hosts)
@@ -98,8 +105,12 @@ def create_app(
         return exc.response()
 
     @app.exception_handler(RequestValidationError)
-    async def _invalid(_request, exc: RequestValidationError):
+    async def _invalid(request, exc: RequestValidationError):
         errors = list(exc.errors())
+        if any(e["type"] in ("json_invalid", "string_unicode") for e in errors):
+            fault = json_fault(await request.body())  # say what is wrong, and where
+            if fault is not None:
+                return fault.response()
         messages = [f"{_field(e['loc'])}: {e['msg']}" for e in errors[:20]]
         first = errors[0] if errors else {"loc": ("body",), "msg": "invalid"}
         return problem(422, "invalid", _field(first["loc"]), first["msg"], messages)
@@ -107,7 +118,8 @@ def create_app(
     @app.exception_handler(HTTPException)
     async def _http(request, exc: HTTPException):
         if exc.status_code == 400:  # FastAPI's "error parsing the body" (not UTF-8, …)
-            return problem(422, "invalid", "body", "not a JSON document")
+            fault = json_fault(await request.body())
+            return (fault or ServiceError(422, "body", "not a JSON document")).response()
         code = {405: "method-not-allowed", 404: "not-found"}.get(exc.status_code, "invalid")
         headers = exc.headers
         if exc.status_code == 405:  # every method of the path (Starlette names one route's)
@@ -163,7 +175,7 @@ def create_app(
             "junctions": list(area.junctions),
             "incoming_lanes": sum(len(j.incoming_lanes) for j in area.junctions.values()),
         }
-        headers = {"Location": f"/v1/areas/{area.id}"}
+        headers = {"Location": f"/v1/areas/{quote(area.id, safe='')}"}
         return JSONResponse(body, status_code=status, headers=headers)
 
     @v1.post("/v1/areas", status_code=201, responses={201: {"model": RegistrationAnswer}})
@@ -214,7 +226,7 @@ def create_app(
         areas.remove(area_id, key)
         return {"area": area_id, "removed": True}
 
-    @v1.get("/v1/areas/{area_id}/junctions/{junction_id}")
+    @v1.get("/v1/areas/{area_id}/junctions/{junction_id:path}")  # ids may hold a '/'
     async def junction(
         area_id: str = AreaPath,
         junction_id: str = Path(description="A junction of the area.", max_length=128),

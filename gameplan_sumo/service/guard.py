@@ -1,5 +1,6 @@
-"""The service's front door (ASGI middleware): Host check, bearer token, rate limit, body
-size and read timeout, and request metrics. Every refusal is a problem document."""
+"""The service's front door (ASGI middleware): Host check, bearer token, rate limit, area
+ids in the path, body size and read timeout, and request metrics. Every refusal is a problem
+document."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import hmac
 import time
 
 from .errors import problem
+from .ids import path_fault
 from .metrics import ServiceMetrics
 from .settings import ServiceSettings
 
@@ -108,6 +110,9 @@ class Guard:
                     "a valid bearer token is required",
                     headers=challenge,
                 )
+        bad_path = path_fault(scope.get("raw_path") or scope["path"].encode())
+        if bad_path is not None:
+            return bad_path.response()
         length = headers.get(b"content-length")
         limit = self.settings.max_body_bytes
         if length is not None and (not length.isdigit() or int(length) > limit):

@@ -37,7 +37,8 @@ WHY = {
     409: "Conflict: the id is taken, time did not advance, or the area failed",
     413: "Body or batch above the service's limits",
     421: "The Host header names no address of this service",
-    422: "Invalid field, or a cost limit exceeded (the field is named)",
+    422: "Invalid field, or a cost limit exceeded (the field is named); also an area id in"
+    " the path that is none (empty, holding an encoded '/', '.' or '..'; field `area_id`)",
     429: "Rate limit (see Retry-After)",
     500: "The service failed (nothing of the failure's text is shown; see its log)",
     503: "Busy: a decision past its deadline, or too many connections (see Retry-After)",

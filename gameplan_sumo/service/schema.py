@@ -15,6 +15,7 @@ from ..behavior import BehaviorConfig
 from ..control import ControlConfig
 from ..model.ranges import RANGES
 from .descriptions import dataclass_comments, describe
+from .ids import AreaId, Id, LaneId, OptionalId
 from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
 
 STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, use_attribute_docstrings=True)
@@ -29,13 +30,6 @@ def _whole(value: object) -> object:
 #: An integer; ``3.0`` is one too (JSON Schema's ``integer``), ``"3"`` is not.
 Int = Annotated[int, BeforeValidator(_whole)]
 
-#: An id as SUMO writes them: 1-128 printable characters.
-Id = Annotated[str, StringConstraints(min_length=1, max_length=128, pattern=r"^[^\x00-\x1f]+$")]
-#: A SUMO lane id ``<edge>_<index>`` (holds are placed on the edge's lane of that index).
-LaneId = Annotated[
-    str, StringConstraints(min_length=3, max_length=128, pattern=r"^[^\x00-\x1f]+_[0-9]{1,4}$")
-]
-OptionalId = Annotated[str, StringConstraints(max_length=128, pattern=r"^[^\x00-\x1f]*$")]
 Indicator = Literal["overtaking", "overspeeding", "closeness_trend", "lane_change", "weaving"]
 
 
@@ -189,8 +183,8 @@ class Registration(BaseModel):
     ``junction_ids`` or an explicit ``junctions`` model (with ``lane_speed_m_s``)."""
 
     model_config = STRICT
-    area: Id | None = None
-    """Area id (refused with 409 if taken; left out: the server issues one)."""
+    area: AreaId | None = None
+    """Area id (no '/', not '.' or '..'; refused with 409 if taken; left out: the server issues one)."""
     strategy: Id = "gameplan"
     seed: Int = Field(1, ge=0, le=2**63 - 1)
     """The scenario seed: the controller draws from its ``control`` stream."""
@@ -235,7 +229,7 @@ class ObservationBatch(BaseModel):
     expire (``vehicle_expiry_s``) or are listed in ``left``."""
 
     model_config = STRICT
-    area: Id
+    area: AreaId
     time_s: float = Field(ge=0, le=1e9)
     complete: bool = False
     left: list[Id] = Field(default=[], max_length=MAX_BATCH_CAP)
@@ -246,7 +240,7 @@ class DefectionReport(BaseModel):
     """A held vehicle went out of turn (seen by the client's sensors)."""
 
     model_config = STRICT
-    area: Id
+    area: AreaId
     junction: Id
     vehicle: Id
     link: Annotated[int, Field(ge=0, le=100_000), BeforeValidator(_whole)] | None = None
