@@ -18,6 +18,7 @@ import uvicorn
 from gameplan_sumo.service.app import create_app
 from gameplan_sumo.service.process import free_port
 from gameplan_sumo.service.settings import ServiceSettings
+from gameplan_sumo.service.warmup import warm_up
 
 from .test_service import CROSSING, call, registration, vehicle
 
@@ -42,8 +43,8 @@ def threaded_server(app):
         thread.join(10)
 
 
-#: The deadline of the deadline test [s]; the others have 60 s (a process's first gameplan
-#: decision imports scipy.signal: 0.55 s at load 2.5, a 503 under a 0.3 s deadline).
+#: The deadline of the deadline test [s]; the others have 60 s (a loaded machine must not
+#: turn a valid decision into a 503). The server is warmed up as ``serve`` warms up its own.
 DEADLINE_S = 0.3
 
 
@@ -53,6 +54,7 @@ def served():
         lease_s=1.0, decision_deadline_s=60.0, max_component_vehicles=10, max_radius_m=50.0
     )
     app = create_app(settings)
+    warm_up()
     with threaded_server(app) as url:
         yield url, app
 

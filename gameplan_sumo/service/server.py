@@ -62,6 +62,7 @@ def serve(
     import uvicorn
 
     from .app import create_app
+    from .warmup import warm_up
 
     settings = load_settings(config)
     token = read_token(token_file) if token_file is not None else None
@@ -72,6 +73,8 @@ def serve(
         tls.check()
     hosts = frozenset(LOOPBACK_HOSTS | {host}) if loopback else None
     app = create_app(settings, reader, token, hosts)
+    if not settings.area_processes:  # else each area's worker process warms up itself
+        warm_up()  # the first area's first decision then pays no deferred import
     # hand the interpreter between the event loop and the decision threads every
     # SWITCH_INTERVAL_S (Python's default 5 ms would add up to that to a small request
     # while a heavy area's decision runs)

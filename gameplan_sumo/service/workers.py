@@ -16,6 +16,7 @@ from .building import NetworkReader, build_area
 from .errors import ServiceError
 from .schema import DefectionReport, Registration
 from .settings import ServiceSettings
+from .warmup import warm_up
 
 log = logging.getLogger("gameplan_sumo.service")
 #: Seconds to wait for a new worker to build its area.
@@ -34,6 +35,7 @@ def _worker(conn, settings_json: str, reg_json: str, area_id: str, reader) -> No
     except ServiceError as exc:
         conn.send(("error", (exc.status, exc.field, exc.message, exc.code)))
         return
+    warm_up()  # its first decision then pays no deferred import
     lanes = {jid: list(j.incoming_lanes) for jid, j in area.junctions.items()}
     conn.send(("ok", lanes))
     niced = False
