@@ -8,8 +8,11 @@ surrogate in a key or a string) and where."""
 from __future__ import annotations
 
 import json
+from urllib.parse import unquote_to_bytes
 
 import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 from gameplan_sumo.service.process import service_process
 
@@ -72,6 +75,41 @@ def test_genuine_405s_keep_allow_and_a_trailing_slash_is_no_redirect(url):
     assert (status, headers["allow"]) == (405, "POST")
     status, answer, headers = call(url, "PUT", "/v1/areas/x/", registration(area=None))
     assert status == 404 and "location" not in headers, answer
+
+
+#: Pieces of an area segment as sent (percent escapes and raw characters alike).
+PIECES = ["x", "y", "%2F", "%2f", "/", ".", "%2E", "%2e", "%", "%25", "%3F", "%20", "%C3%A9",
+          "%00", "%1F", "%FF", "reset", "junctions", "X", "-", "~"]  # fmt: skip
+TAILS = ["", "/reset", "/junctions/X", "/junctions/", "/", "/junctions/X/more", "/x/reset"]
+
+
+def is_area_id(segment: str) -> bool:
+    """The rule, said again here: 1-128 printable characters, no '/', not '.' or '..'."""
+    text = unquote_to_bytes(segment).decode("utf-8", "replace")
+    printable = all(ord(c) >= 0x20 for c in text)
+    return 0 < len(text) <= 128 and printable and "/" not in text and text not in (".", "..")
+
+
+@settings(max_examples=150, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+@given(
+    method=st.sampled_from(["GET", "PUT", "POST", "DELETE", "PATCH"]),
+    pieces=st.lists(st.sampled_from(PIECES), max_size=5),
+    tail=st.sampled_from(TAILS),
+)
+def test_no_area_path_is_misrouted_redirected_or_a_server_error(url, method, pieces, tail):
+    path = "/v1/areas/" + "".join(pieces) + tail
+    segment = path[len("/v1/areas/") :].split("/", 1)[0]
+    assume(unquote_to_bytes(segment) != b"x")  # area x's own paths may change it
+    before = state(url)
+    body = registration(area=None) if method in ("PUT", "POST", "PATCH") else None
+    status, answer, headers = call(url, method, path, body, key=KEYS["x"])
+    assert 400 <= status < 500 and "location" not in headers, (path, status, answer)
+    assert headers["content-type"] == "application/problem+json"
+    if not is_area_id(segment):
+        assert (status, answer["field"]) == (422, "area_id"), (path, answer)
+    if status == 405:
+        assert headers["allow"], path
+    assert state(url) == before, path
 
 
 @pytest.mark.parametrize("area", ["a/b", "/", ".", "..", "", "x" * 129])
