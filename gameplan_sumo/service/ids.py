@@ -32,7 +32,9 @@ AREA_ID_PATTERN = (
 AREA_ID_MAX = 128
 AREA_ID_RULE = "1-128 printable characters, no '/', not '.' or '..'"
 _AREA_ID = re.compile(AREA_ID_PATTERN)
-_SURROGATE = re.compile("[\ud800-\udfff]")
+#: A UTF-16 surrogate code point: in a string decoded from JSON, one that was not paired
+#: (an escaped pair decodes to one character); no Unicode text, and not encodable as UTF-8.
+SURROGATE = re.compile("[\ud800-\udfff]")
 #: Paths whose next segment is an area id.
 AREAS_PREFIX = b"/v1/areas/"
 
@@ -41,7 +43,7 @@ def area_id_fault(area_id: str) -> str | None:
     """Why ``area_id`` cannot name an area, or None if it can."""
     if not area_id:
         return f"empty ({AREA_ID_RULE})"
-    if _SURROGATE.search(area_id):  # from a JSON escape; it could not be sent back as UTF-8
+    if SURROGATE.search(area_id):  # from a JSON escape; it could not be sent back as UTF-8
         return "holds an unpaired UTF-16 surrogate (not Unicode text)"
     if len(area_id) > AREA_ID_MAX or not _AREA_ID.match(area_id):
         shown = (

@@ -11,7 +11,7 @@ import pydantic_core
 from pydantic import TypeAdapter, ValidationError
 
 from .errors import ServiceError
-from .ids import area_id_fault
+from .ids import SURROGATE, area_id_fault
 from .schema import ObservationBatch, VehicleObservation
 from .settings import MAX_BATCH_CAP
 
@@ -20,8 +20,6 @@ SLICE = 100
 #: ``"area": "<id>"`` at the top of a body (not inside another string: no backslash before).
 _AREA_FIRST = re.compile(rb'^\s*\{\s*"area"\s*:\s*"((?:[^"\\]|\\.){1,512})"')
 _VEHICLES = TypeAdapter(list[VehicleObservation])
-#: A UTF-16 surrogate code point: in a decoded JSON string, one that was not paired.
-_LONE = re.compile("[\ud800-\udfff]")
 
 
 def _problem(exc: ValidationError, offset: int | None = None) -> ServiceError:
@@ -42,7 +40,7 @@ def _shown(text: str) -> str:
     """``text`` quoted, its surrogates as JSON escapes (``\\ud800``: a raw one could not be
     sent back as UTF-8)."""
     text = text if len(text) <= 60 else text[:60] + "..."
-    return '"' + "".join(f"\\u{ord(c):04x}" if _LONE.match(c) else c for c in text) + '"'
+    return '"' + "".join(f"\\u{ord(c):04x}" if SURROGATE.match(c) else c for c in text) + '"'
 
 
 def _surrogate(data: object) -> tuple[str, str] | None:
@@ -51,11 +49,11 @@ def _surrogate(data: object) -> tuple[str, str] | None:
     stack: list[tuple[str, object]] = [("", data)]
     while stack:
         path, item = stack.pop()
-        if isinstance(item, str) and _LONE.search(item):
+        if isinstance(item, str) and SURROGATE.search(item):
             return path or "body", f"the string {_shown(item)}"
         if isinstance(item, dict):
             for key in item:
-                if _LONE.search(key):
+                if SURROGATE.search(key):
                     return path or "body", f"the object key {_shown(key)}"
             children = [(f"{path}.{k}" if path else k, v) for k, v in item.items()]
         elif isinstance(item, list):
