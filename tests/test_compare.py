@@ -23,7 +23,8 @@ def test_compare_on_the_crossing(tmp_path):
     assert result.exit_code == 0, result.output
     text = result.output
     assert "| metric | sumo | gameplan | gameplan - sumo |" in text
-    for label in ("collisions [per 1000 vehicles]", "conflicts TTC < 1.5 s", "mean time loss [s]"):
+    labels = ("collisions [per 1000 vehicles]", "conflicts TTC < 1.5 s", "mean time loss [s]")
+    for label in (*labels, "vehicles arrived [per run]", "vehicles arrived [% of planned]"):
         assert label in text
     assert "fewer than 5 seeds" in text  # the warning (stderr is mixed in here)
     table = pd.read_csv(out / "compare.csv")
