@@ -207,3 +207,13 @@ def test_the_watchdog_never_forces_a_vehicle_into_flowing_traffic_without_a_gap(
     for t in range(20):
         cmds = ctl.decide(_snap(t, [crawling, ("minor", "S2C_0", 199, 0)]))
         assert not [c for c in cmds if isinstance(c, Release)], f"forced at {t} s"
+
+
+def test_the_major_road_stops_before_the_line_for_a_minor_vehicle_it_could_meet():
+    """Slowing alone let a major-road vehicle into the box with one let go there (fkk_in,
+    gneJ221): near the line, a major-road vehicle that may meet it stops before the line."""
+    ctl = _controller()
+    ctl.decide(_snap(0, [("minor", "S2C_0", 199, 0)]))  # released at once: nothing near
+    cmds = ctl.decide(_snap(1, [("minor", ":C_1_0", 1, 3), ("major", "W2C_0", 195, 5)]))
+    (slow,) = [c for c in cmds if isinstance(c, SetSpeed) and c.vehicle == "major"]
+    assert slow.speed_m_s < 5.0, "5 m from the line: no faster than lets it stop there"

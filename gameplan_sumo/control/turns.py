@@ -322,11 +322,14 @@ class TurnController:
                     c.lane not in model.major_lanes
                     and model.conflicts_with_any(c.link, walk.held_ahead)
                 )
-                # one standing in the box across its path: it stops before the line (SUMO's
-                # own checks miss pairs whose bodies touch where their centre lines do not)
-                standing = must_yield and j.blocked(c.link, j.standing_inside(taken))
+                # it stops before the line unless, by the timing bounds, it cannot meet the
+                # vehicle it yields to (standing in the box, on its way in, or not yet in
+                # view: let go upstream through short approaches): slowing alone let a
+                # major-road vehicle into the box with one (SUMO's own checks miss pairs whose
+                # bodies touch where their centre lines do not)
+                stop = must_yield and j.blocked(c.link, taken, c, walk.margin_s)
                 cmds += self.flowing.yield_to(
-                    j.slowed, v, c.speed_m_s, must_yield, c.to_stop_line_m if standing else None
+                    j.slowed, v, c.speed_m_s, must_yield, c.to_stop_line_m if stop else None
                 )
                 walk.ahead.append(c)
                 continue
