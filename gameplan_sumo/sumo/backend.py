@@ -146,7 +146,9 @@ def _without_moot_holds(commands: Sequence[Command]) -> Sequence[Command]:
     ]
 
 
-def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Snapshot:
+def _snapshot_from_rows(
+    time_s: float, ids: list[str], rows: list[tuple], route_end_known: bool = False
+) -> Snapshot:
     """rows: (x, y, speed, angle, lane, lane_pos, next_edge, after_next_edge, length) per
     vehicle, aligned with ``ids``."""
     if not ids:
@@ -164,6 +166,7 @@ def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Sna
         tuple(nxt),
         tuple(after),
         np.asarray(length, dtype=float),
+        route_end_known=route_end_known,
     )
 
 
@@ -258,6 +261,7 @@ class LibsumoBackend(_SumoApi):
             tuple(a[0] for a in ahead),
             tuple(a[1] for a in ahead),
             np.array(list(map(self._routes.length, ids)), dtype=float),
+            route_end_known=with_routes,
         )
 
     def close(self) -> None:
@@ -332,7 +336,7 @@ class TraciBackend(_SumoApi):
             )
             for i in ids
         ]
-        return _snapshot_from_rows(self.time_s(), ids, rows)
+        return _snapshot_from_rows(self.time_s(), ids, rows, route_end_known=with_routes)
 
     def _order_key(self):
         # the same vehicle order as libsumo's getIDList (insertion order), so both
