@@ -202,13 +202,3 @@ def test_smoothing_matrix_equals_scipy_savgol():
         smooth(y, 5), savgol_filter(y, 5, 2, axis=1, mode="interp"), atol=1e-12
     )
     assert smooth(y, 2) is y, "windows under three samples are not smoothed"
-
-
-@pytest.mark.parametrize("length,samples", [(3, 3), (8, 5), (20, 7), (50, 11)])
-def test_the_smoothing_matrix_is_scipys_savitzky_golay_filter(length, samples):
-    from scipy.signal import savgol_filter
-
-    from gameplan_sumo.behavior.window import _savgol_matrix
-
-    scipy_matrix = savgol_filter(np.eye(length), samples, polyorder=2, axis=0, mode="interp")
-    np.testing.assert_allclose(_savgol_matrix(length, samples), scipy_matrix, atol=1e-12)

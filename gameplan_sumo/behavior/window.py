@@ -160,22 +160,11 @@ def smooth(y: np.ndarray, samples: int) -> np.ndarray:
 
 @functools.cache
 def _savgol_matrix(length: int, samples: int) -> np.ndarray:
-    """The filter is linear: its matrix (``length`` x ``length``). Each inner sample is the
-    value at the centre of a quadratic fitted by least squares to the ``samples`` around it;
-    the first and last ``samples // 2`` take the quadratic fitted to the first (last)
-    ``samples`` (scipy's ``savgol_filter(..., polyorder=2, mode="interp")``, which a test
-    checks it against, without importing scipy.signal at the first decision)."""
-    half = samples // 2
-    offsets = np.arange(-half, half + 1, dtype=float)
-    fit = np.linalg.pinv(np.vander(offsets, 3, increasing=True))  # 3 x samples
-    matrix = np.zeros((length, length))
-    for i in range(half, length - half):
-        matrix[i, i - half : i + half + 1] = fit[0]
-    for i in range(half):
-        matrix[i, :samples] = np.array([1.0, i - half, (i - half) ** 2]) @ fit
-        end = length - half + i
-        matrix[end, length - samples :] = np.array([1.0, i + 1, (i + 1) ** 2]) @ fit
-    return matrix
+    """The filter is linear: its matrix, from filtering the identity once (edges fitted
+    as scipy's ``mode="interp"`` does)."""
+    from scipy.signal import savgol_filter
+
+    return savgol_filter(np.eye(length), samples, polyorder=2, axis=0, mode="interp")
 
 
 def sign_flips(rate: np.ndarray, noise: float) -> np.ndarray:
