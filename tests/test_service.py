@@ -19,21 +19,7 @@ import pytest
 
 from gameplan_sumo.service.client import ServiceClient
 from gameplan_sumo.service.process import service_process
-
-#: A two-approach crossing, explicit: N2X_0 -> X2S (link 0) crosses W2X_0 -> X2E (link 1).
-CROSSING = {
-    "id": "X",
-    "node_type": "priority",
-    "incoming_lanes": [{"id": "N2X_0", "length_m": 100.0}, {"id": "W2X_0", "length_m": 100.0}],
-    "outgoing_edges": ["X2S", "X2E"],
-    "links": [
-        {"index": 0, "from_lane": "N2X_0", "to_edge": "X2S", "via_lane": ":X_0_0"},
-        {"index": 1, "from_lane": "W2X_0", "to_edge": "X2E", "via_lane": ":X_1_0"},
-    ],
-    "conflicts": [[0, 1]],
-}
-SPEEDS = {"N2X_0": 13.9, "W2X_0": 13.9}
-
+from gameplan_sumo.service.warmup import CROSSING, SPEEDS
 
 #: area id -> its key, for the areas these tests created (one server per test module).
 KEYS: dict[str, str] = {}

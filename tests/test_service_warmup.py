@@ -14,9 +14,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from gameplan_sumo.service.warmup import REGISTRATION as WARM_UP_AREA
 from gameplan_sumo.service.warmup import warm_up
-
-from .test_service import CROSSING, SPEEDS
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBE = """
@@ -56,8 +55,7 @@ serve("127.0.0.1", 0)
 
 def first_area(warm: bool) -> dict:
     """What the probe saw in a fresh interpreter, ``serve`` warming up or not."""
-    registration = {"strategy": "gameplan", "junctions": [CROSSING], "lane_speed_m_s": SPEEDS}
-    script = f"WARM = {warm}\nREGISTRATION = {registration!r}\n{PROBE}"
+    script = f"WARM = {warm}\nREGISTRATION = {WARM_UP_AREA!r}\n{PROBE}"
     done = subprocess.run(
         [sys.executable, "-c", script],
         capture_output=True,

@@ -20,22 +20,9 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-CROSSING = {
-    "id": "X",
-    "node_type": "priority",
-    "incoming_lanes": [{"id": "N2X_0", "length_m": 100.0}, {"id": "W2X_0", "length_m": 100.0}],
-    "outgoing_edges": ["X2S", "X2E"],
-    "links": [
-        {"index": 0, "from_lane": "N2X_0", "to_edge": "X2S", "via_lane": ":X_0_0"},
-        {"index": 1, "from_lane": "W2X_0", "to_edge": "X2E", "via_lane": ":X_1_0"},
-    ],
-    "conflicts": [[0, 1]],
-}
-REGISTRATION = {
-    "strategy": "gameplan",
-    "junctions": [CROSSING],
-    "lane_speed_m_s": {"N2X_0": 13.9, "W2X_0": 13.9},
-}
+sys.path.insert(0, str(ROOT))
+from gameplan_sumo.service.warmup import REGISTRATION  # noqa: E402  (the area it starts with)
+
 PROBE = """
 import json, sys, time
 import uvicorn

@@ -12,8 +12,9 @@ from .building import build_area
 from .schema import Registration
 from .settings import ServiceSettings
 
-#: A two-approach crossing: N2X_0 -> X2S (link 0) crosses W2X_0 -> X2E (link 1), 100 m each.
-_CROSSING = {
+#: A two-approach crossing: N2X_0 -> X2S (link 0) crosses W2X_0 -> X2E (link 1), 100 m each
+#: (also the service tests' and tools/bench_service_start.py's area).
+CROSSING = {
     "id": "X",
     "node_type": "priority",
     "incoming_lanes": [{"id": "N2X_0", "length_m": 100.0}, {"id": "W2X_0", "length_m": 100.0}],
@@ -24,11 +25,8 @@ _CROSSING = {
     ],
     "conflicts": [[0, 1]],
 }
-_REGISTRATION = {
-    "strategy": "gameplan",
-    "junctions": [_CROSSING],
-    "lane_speed_m_s": {"N2X_0": 13.9, "W2X_0": 13.9},
-}
+SPEEDS = {"N2X_0": 13.9, "W2X_0": 13.9}
+REGISTRATION = {"strategy": "gameplan", "junctions": [CROSSING], "lane_speed_m_s": SPEEDS}
 #: Steps of the warm-up [0.5 s]: "a" and "b" drive into the control zone and meet.
 STEPS = 8
 
@@ -52,7 +50,7 @@ def warm_up() -> dict:
     meeting there and read the junction with a vehicle's profile (the default settings,
     whatever the server's limits); nothing is kept. What it did, for a test: ``auctions``
     held and the junction state read."""
-    registration = Registration.model_validate(_REGISTRATION)
+    registration = Registration.model_validate(REGISTRATION)
     area = build_area(registration, "warm-up", ServiceSettings(), None)
     auctions = 0
     try:
