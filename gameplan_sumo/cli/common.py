@@ -4,7 +4,6 @@ loading, result folders that never collide, the progress bar and the executors."
 from __future__ import annotations
 
 import os
-import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -14,6 +13,7 @@ import click
 
 from .. import __version__
 from ..model.errors import ScenarioError
+from ..study.interrupts import install_stop_request
 
 if TYPE_CHECKING:
     from ..config.schema import Scenario
@@ -27,7 +27,18 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
-@click.group()
+class _Commands(click.Group):
+    """The command group; an interrupt no command caught (say, while it starts) exits
+    130 with one line, as every interrupt does, not click's "Aborted!" and 1."""
+
+    def invoke(self, ctx: click.Context):  # type: ignore[no-untyped-def]
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:
+            fail("interrupted", EXIT_INTERRUPTED)
+
+
+@click.group(cls=_Commands)
 @click.version_option(__version__, prog_name="gameplan-sumo")
 def main() -> None:
     """Game-theoretic junction management (GamePlan) for Eclipse SUMO.
@@ -35,13 +46,10 @@ def main() -> None:
     Exit codes: 0 done; 1 a run failed while simulating; 2 bad input (scenario, network,
     SUMO option, output folder), one line naming the key or file, nothing written;
     130 interrupted (Ctrl-C, or SIGTERM: the same orderly stop)."""
-    signal.signal(signal.SIGTERM, _stop_as_if_interrupted)
-
-
-def _stop_as_if_interrupted(signum: int, frame: object) -> None:
-    """``kill`` or a batch scheduler's time limit stops a command as Ctrl-C does: a sweep
-    ends its workers and keeps the finished runs, a run is recorded as interrupted."""
-    raise KeyboardInterrupt
+    # ``kill`` or a batch scheduler's time limit stops a command as Ctrl-C does (a sweep
+    # ends its workers and keeps the finished runs, a run is recorded as interrupted);
+    # only the first raises: a repeated key never cuts that short
+    install_stop_request()
 
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import signal
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -40,10 +39,7 @@ def _sweep_progress(bar):
 def _interrupted(exc: SweepInterrupted, out_dir: Path) -> None:
     from ..run.files import SWEEP_RUNS
 
-    # the table is written; more Ctrl-C / SIGTERM (a repeated key, timeout's second
-    # signal) must not turn the orderly exit into a traceback or another exit code
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, signal.SIG_IGN)
+    # the table is written; later signals are ignored (the stop request, cli.common)
     fail(f"{exc}; {out_dir / SWEEP_RUNS} has them, --resume runs the rest", EXIT_INTERRUPTED)
 
 

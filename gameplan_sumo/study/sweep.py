@@ -14,7 +14,7 @@ import os
 import time
 import traceback
 from collections.abc import Callable
-from concurrent.futures import Future, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from pathlib import Path
 from typing import Any
 
@@ -37,10 +37,11 @@ from ..run.files import (
 )
 from ..run.identity import scenario_digest
 from ..sumo.networks import resolve_network
+from .interrupts import interrupt_once, raise_if_stop_requested
 from .pool import ExecutorFactory
 from .runs_table import CorruptResult, as_text, normalise, read_runs, read_summary, write_runs
 from .sweep_checks import check_runs
-from .sweep_guard import check_owner, folder_lock, interrupt_once, runs_digest, sweep_identity
+from .sweep_guard import check_owner, folder_lock, runs_digest, sweep_identity
 
 
 def content_key(scenario: Scenario, block: str = "") -> str:
@@ -59,6 +60,7 @@ def load_checked_sweep(
     loaded: dict[str, Scenario] = {}
 
     def key_of(scenario: Scenario, block: str) -> str:
+        raise_if_stop_requested()  # expanding a big sweep takes long: a Ctrl-C stops it
         key = content_key(scenario, block)
         loaded[key] = scenario  # each run is loaded once, for its key and its check
         return key
@@ -192,23 +194,28 @@ def _run_sweep(
             for spec in todo:
                 futures[executor.submit(execute_run, spec, str(runs_dir / spec.key))] = spec
             todo = []
-            for fut in as_completed(futures):
-                spec = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:  # noqa: BLE001 - the worker died (killed, out of memory)
-                    attempts[spec.key] = attempts.get(spec.key, 0) + 1
-                    if attempts[spec.key] < 2:
-                        todo.append(spec)
-                        continue
-                    row = {
-                        "status": "failed",
-                        "error": f"worker died: {type(exc).__name__}: {exc}",
-                        **_row(spec, {}),
-                    }
-                rows[spec.key] = row
-                failed += row["status"] == "failed"
-                report()
+            pending = set(futures)
+            while pending:
+                # polled: a stop request whose KeyboardInterrupt was swallowed still stops
+                finished, pending = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
+                raise_if_stop_requested()
+                for fut in finished:
+                    spec = futures[fut]
+                    try:
+                        row = fut.result()
+                    except Exception as exc:  # noqa: BLE001 - the worker died (killed, out of memory)
+                        attempts[spec.key] = attempts.get(spec.key, 0) + 1
+                        if attempts[spec.key] < 2:
+                            todo.append(spec)
+                            continue
+                        row = {
+                            "status": "failed",
+                            "error": f"worker died: {type(exc).__name__}: {exc}",
+                            **_row(spec, {}),
+                        }
+                    rows[spec.key] = row
+                    failed += row["status"] == "failed"
+                    report()
             executor.shutdown(wait=True)
             executor = None
             todo += [s for s in futures.values() if s.key not in rows and s not in todo]

@@ -22,6 +22,7 @@ from ..config.sweep_file import Sweep, describe
 from ..model.errors import ScenarioError
 from ..run import prepare_run
 from ..sumo.backend import SumoStartError
+from .interrupts import raise_if_stop_requested
 
 #: Fewer expected vehicles than this in a run: the draw of one seed may plan none, so such
 #: an input set is checked on its own.
@@ -74,6 +75,7 @@ def check_runs(
     for k, spec in enumerate(sweep.runs):
         combo = json.dumps([spec.base, spec.block, spec.params], sort_keys=True, default=str)
         if combo not in seen_combos:
+            raise_if_stop_requested()
             seen_combos.add(combo)
             try:
                 scenario = loaded.get(spec.key) or load_scenario(spec.base, spec.overrides())

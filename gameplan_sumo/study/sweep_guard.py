@@ -8,8 +8,9 @@ interrupts that cannot cut the writing of the table short.
   ``resume`` is given, or ``force`` is (the earlier ``runs.parquet`` is then kept beside,
   as ``runs.replaced-<UTC time>.parquet``; a resumed sweep whose runs changed keeps it as
   ``runs.before-resume-<UTC time>.parquet``).
-- **Interrupts.** While a sweep runs, the first SIGINT or SIGTERM stops it (as Ctrl-C); any
-  further one is ignored until the finished runs are written.
+- **Interrupts** (``interrupts.interrupt_once``): while a sweep runs, the first SIGINT or
+  SIGTERM stops it (as Ctrl-C); any further one is ignored until the finished runs are
+  written.
 """
 
 from __future__ import annotations
@@ -19,8 +20,6 @@ import hashlib
 import json
 import os
 import shutil
-import signal
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -125,26 +124,3 @@ def folder_lock(out_dir: Path) -> Iterator[None]:
         yield
     finally:
         os.close(fd)  # closing releases the lock
-
-
-@contextlib.contextmanager
-def interrupt_once() -> Iterator[None]:
-    """While inside: the first SIGINT / SIGTERM raises KeyboardInterrupt, later ones are
-    ignored (so writing the table after the first is never cut short). Outside the main
-    thread, where handlers cannot be set, nothing changes."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    state = {"seen": 0}
-
-    def handler(signum: int, frame: object) -> None:
-        state["seen"] += 1
-        if state["seen"] == 1:
-            raise KeyboardInterrupt
-
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
