@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import os
 import signal
+from pathlib import Path
 
 import pytest
 
 from gameplan_sumo.study.interrupts import interrupt_once, raise_if_stop_requested
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _signal_self(sig: int) -> None:
@@ -44,3 +47,20 @@ def test_no_stop_requested_polls_quietly():
     raise_if_stop_requested()
     with interrupt_once():
         raise_if_stop_requested()
+
+
+def test_a_command_leaves_the_signal_handlers_as_it_found_them():
+    from click.testing import CliRunner
+
+    from gameplan_sumo.cli import main
+
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    assert CliRunner().invoke(main, ["--version"]).exit_code == 0
+    assert (
+        CliRunner()
+        .invoke(main, ["validate", str(ROOT / "scenarios" / "intersection.yaml")])
+        .exit_code
+        == 0
+    )
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+    raise_if_stop_requested()

@@ -49,7 +49,7 @@ def main() -> None:
     # ``kill`` or a batch scheduler's time limit stops a command as Ctrl-C does (a sweep
     # ends its workers and keeps the finished runs, a run is recorded as interrupted);
     # only the first raises: a repeated key never cuts that short
-    install_stop_request()
+    click.get_current_context().call_on_close(install_stop_request())
 
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:

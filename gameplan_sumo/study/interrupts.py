@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -38,17 +38,26 @@ class StopRequest:
 _active: StopRequest | None = None
 
 
-def install_stop_request() -> StopRequest:
-    """Make SIGINT and SIGTERM one stop request for the rest of the process (a command
-    line program's start); outside the main thread, where handlers cannot be set, a
-    request that never comes."""
+def install_stop_request() -> Callable[[], None]:
+    """Make SIGINT and SIGTERM one stop request (a command line program's, for the whole
+    command); outside the main thread, where handlers cannot be set, nothing changes.
+    Returns what puts the handlers before it back, unless a stop was requested: both then
+    stay ignored until the process ends."""
     global _active
-    stop = StopRequest()
-    if threading.current_thread() is threading.main_thread():
-        for sig in _SIGNALS:
-            signal.signal(sig, stop)
-        _active = stop
-    return stop
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    stop = _active = StopRequest()
+    previous = {s: signal.signal(s, stop) for s in _SIGNALS}
+
+    def restore() -> None:
+        global _active
+        if stop.requested:
+            return
+        _active = None
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+    return restore
 
 
 def raise_if_stop_requested() -> None:
