@@ -286,3 +286,19 @@ def test_a_vehicle_ending_its_trip_on_an_approach_is_neither_held_nor_an_agent()
     assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["s"]
     unsure = _controller(J, {"ends": 9.0, "s": 1.0}).decide(make_snapshot(0, rows))
     assert "ends" in {c.vehicle for c in unsure if isinstance(c, HoldAtStopLine)}
+
+
+def test_flowing_traffic_stops_only_for_one_that_may_stand_or_crawl_in_its_way():
+    # flowing movement 1 yields to movement 0 (crossing 8 m into its 20 m path); slowed, it
+    # would go 7 m/s: is slowing enough, or must it stop before the line?
+    state, crawl = JunctionState(BOX), 7.0
+    assert not state.may_stand_in_path(1, [(0, -5.0, 5.0, 1.0)], crawl), "a car setting off"
+    assert not state.may_stand_in_path(1, [(0, 2.0, 5.0, 9.0)], crawl), "a car going through"
+    assert state.may_stand_in_path(1, [(0, 2.0, 5.0, 0.3)], crawl), "standing in the box"
+    assert state.may_stand_in_path(1, [(0, -1.0, 1.6, 3.0)], crawl), "a bicycle at 3 m/s"
+    assert not state.may_stand_in_path(1, [(0, -1.0, 1.6, 9.0)], crawl), "a fast bike"
+    assert state.may_stand_in_path(1, [(0, -math.inf, 5.0, 0.0)], crawl), "not in view yet"
+    assert state.may_stand_in_path(1, [(None, 0.0, 5.0, 9.0)], crawl), "movement unknown"
+    assert not state.may_stand_in_path(1, [(0, 11.0, 5.0, 0.0)], crawl), "past the crossing"
+    waits = JunctionState(dataclasses.replace(BOX, internal_stop_m=((0, 6.0),)))
+    assert waits.may_stand_in_path(1, [(0, -5.0, 5.0, 9.0)], crawl), "may wait at 6 m, in its way"

@@ -123,6 +123,11 @@ class FlowingTraffic:
         """Does any movement from incoming ``lane`` conflict with ``link``?"""
         return any(k.from_lane == lane and model.conflict(link, k.index) for k in model.links)
 
+    def yield_speed(self, speed_m_s: float) -> float:
+        """What a flowing vehicle at ``speed_m_s`` is slowed to while it yields [m/s]."""
+        s = self.settings
+        return max(s.min_yield_speed_m_s, s.yield_speed_factor * speed_m_s)
+
     def yield_to(
         self,
         slowed: set[str],
@@ -135,10 +140,9 @@ class FlowingTraffic:
         ``stop_in_m`` [m] (its distance to the stop line, where a vehicle stands across its
         path) no faster than lets it stop before the line; restore its speed once it need
         not yield."""
-        s = self.settings
         if must_yield:
             slowed.add(v)
-            speed = max(s.min_yield_speed_m_s, s.yield_speed_factor * speed_m_s)
+            speed = self.yield_speed(speed_m_s)
             if stop_in_m is not None:
                 room = max(0.0, stop_in_m - STOP_SHORT_M)
                 speed = min(speed, math.sqrt(2.0 * STOP_DECEL_M_S2 * room))

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Protocol
 from ..model.network import JunctionModel, Lane
 from ..model.snapshot import Snapshot
 from .auction import AuctionResult
-from .timing import MIN_SHARE_OF_LIMIT, earliest_s
+from .timing import MIN_SHARE_OF_LIMIT, SHORT_VEHICLE_M, earliest_s
 
 if TYPE_CHECKING:
     from .network import ControlledNetwork
@@ -206,6 +206,31 @@ class JunctionState:
     def standing_inside(self, occupancy: list[Taken]) -> list[Taken]:
         """Those of ``occupancy`` inside the box and standing there."""
         return [t for t in self.inside(occupancy) if t[3] < STANDING_M_S]
+
+    def may_stand_in_path(self, link: int, occupancy: list[Taken], crawl_m_s: float) -> bool:
+        """May a vehicle of ``occupancy`` whose path crosses movement ``link`` stand, or crawl,
+        in its way: one not in view (let go upstream) or of unknown movement, one standing in
+        the box, one that may wait at its internal stop before it is past, or a short one (a
+        bicycle, by its length) slower than ``crawl_m_s`` [m/s]? A flowing vehicle that must
+        yield to such a one stops before the line; slowing is enough for any other (a car
+        that sets off accelerates as the release's timing bounds assume)."""
+        model = self.model
+        for a, rear, length, speed in occupancy:
+            if a is None or rear == -math.inf:
+                return True
+            if not model.blocks(a, link, rear, length):
+                continue
+            front = rear + length
+            path_m = model.path_length_of_m(a)
+            clear = model.clear_after_m(a, link)
+            past_m = (clear + length) if clear is not None else path_m
+            if (
+                (0.0 < front < path_m and speed < STANDING_M_S)
+                or front < model.internal_stop_at_m(a) < past_m
+                or (length < SHORT_VEHICLE_M and speed < crawl_m_s)
+            ):
+                return True
+        return False
 
     def blocked(
         self,

@@ -14,6 +14,9 @@ MAX_ACCEL_M_S2 = 4.0
 MIN_ACCEL_M_S2 = 2.0
 MIN_ACCEL_LONG_M_S2 = 1.0
 LONG_VEHICLE_M = 7.0
+#: Shorter than this [m], a vehicle may be a bicycle: it may ride far below its path's limit
+#: and not speed up (a motorbike is as short, and faster).
+SHORT_VEHICLE_M = 2.5
 #: A vehicle flowing at speed is assumed to get at most this much faster before a junction.
 MAX_SPEED_UP = 1.1
 #: A vehicle on a path through the box is assumed to go at least this share of the path's

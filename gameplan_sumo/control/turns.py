@@ -322,12 +322,16 @@ class TurnController:
                     c.lane not in model.major_lanes
                     and model.conflicts_with_any(c.link, walk.held_ahead)
                 )
-                # it stops before the line unless, by the timing bounds, it cannot meet the
-                # vehicle it yields to (standing in the box, on its way in, or not yet in
-                # view: let go upstream through short approaches): slowing alone let a
-                # major-road vehicle into the box with one (SUMO's own checks miss pairs whose
-                # bodies touch where their centre lines do not)
-                stop = must_yield and j.blocked(c.link, taken, c, walk.margin_s)
+                # it stops before the line where the one it yields to may stand or crawl in
+                # its way (slowed alone, a major-road vehicle came into the box with one: SUMO's
+                # own checks miss pairs whose bodies touch where their centre lines do not),
+                # unless by the timing bounds it cannot meet it
+                stop = (
+                    must_yield
+                    and c.link is not None
+                    and j.may_stand_in_path(c.link, taken, self.flowing.yield_speed(c.speed_m_s))
+                    and j.blocked(c.link, taken, c, walk.margin_s)
+                )
                 cmds += self.flowing.yield_to(
                     j.slowed, v, c.speed_m_s, must_yield, c.to_stop_line_m if stop else None
                 )
