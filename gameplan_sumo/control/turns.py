@@ -246,8 +246,8 @@ class TurnController:
             stop_line = stop_line_m[lane]
             for i in idx:
                 v = ids[i]
-                if v in released:
-                    continue
+                if v in released or snap.ends_here(i):
+                    continue  # released, or its trip ends here: it never crosses
                 if stop_line - pos[i] <= zone:
                     zone_entry.setdefault(v, now)
                 if mixed:
@@ -257,7 +257,7 @@ class TurnController:
                     held.add(v)
             lead = traffic.leads[lane]
             v = ids[lead]
-            if v not in released and stop_line - pos[lead] <= zone:
+            if v not in released and stop_line - pos[lead] <= zone and not snap.ends_here(lead):
                 leads[v] = lead
                 j.active_since.setdefault(v, now)
         return leads
@@ -322,11 +322,18 @@ class TurnController:
                     c.lane not in model.major_lanes
                     and model.conflicts_with_any(c.link, walk.held_ahead)
                 )
-                # one standing in the box across its path: it stops before the line (SUMO's
-                # own checks miss pairs whose bodies touch where their centre lines do not)
-                standing = must_yield and j.blocked(c.link, j.standing_inside(taken))
+                # it stops before the line where the one it yields to may stand or crawl in
+                # its way (slowed alone, a major-road vehicle came into the box with one: SUMO's
+                # own checks miss pairs whose bodies touch where their centre lines do not),
+                # unless by the timing bounds it cannot meet it
+                stop = (
+                    must_yield
+                    and c.link is not None
+                    and j.may_stand_in_path(c.link, taken, self.flowing.yield_speed(c.speed_m_s))
+                    and j.blocked(c.link, taken, c, walk.margin_s)
+                )
                 cmds += self.flowing.yield_to(
-                    j.slowed, v, c.speed_m_s, must_yield, c.to_stop_line_m if standing else None
+                    j.slowed, v, c.speed_m_s, must_yield, c.to_stop_line_m if stop else None
                 )
                 walk.ahead.append(c)
                 continue
