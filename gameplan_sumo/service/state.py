@@ -182,7 +182,9 @@ class Area:
         return table, expired
 
     @staticmethod
-    def _snapshot(time_s: float, table: dict[str, tuple[float, Row]]) -> Snapshot:
+    def _snapshot(
+        time_s: float, table: dict[str, tuple[float, Row]], route_end_known: bool = False
+    ) -> Snapshot:
         ids = tuple(table)
         rows = [entry[1] for entry in table.values()]
         if not rows:
@@ -201,6 +203,7 @@ class Area:
             nxt,
             after,
             arr(length, dtype=float),
+            route_end_known=route_end_known,
         )
 
     def observe_body(self, body: bytes, max_vehicles: int) -> tuple[dict, int]:
@@ -218,7 +221,7 @@ class Area:
         if repeated is not None:
             return repeated
         table, expired = self._next_table(batch)
-        snap = self._snapshot(batch.time_s, table)
+        snap = self._snapshot(batch.time_s, table, batch.route_ends_known)
         self._check_groups(snap)
         started = time.perf_counter()
         try:
