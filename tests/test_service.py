@@ -107,17 +107,6 @@ def observe(url, t, vehicles, area="x", **extra):
     )
 
 
-def test_a_trip_ending_on_an_approach_is_held_only_where_the_route_end_is_not_known(url):
-    def held(route_ends_known):
-        fresh(url)
-        ends = {**vehicle("e", "N2X_0", 70.0), "next_edge": ""}
-        _, answer = observe(url, 0.0, [ends], route_ends_known=route_ends_known)
-        return [c["vehicle"] for c in answer["commands"] if c["kind"] == "hold"]
-
-    assert held(False) == ["e"], "'' may mean not known: held as before"
-    assert held(True) == [], "its trip ends here: it never crosses"
-
-
 def test_round_trip_holds_orders_and_releases(url):
     reg = fresh(url)
     assert reg["junctions"] == ["X"] and reg["incoming_lanes"] == 2

@@ -146,7 +146,6 @@ class RemoteTurnController:
                 "area": self.session.area,
                 "time_s": snapshot.time_s,
                 "complete": True,
-                "route_ends_known": snapshot.route_end_known,
                 "vehicles": snapshot_to_vehicles(snapshot),
             },
         )

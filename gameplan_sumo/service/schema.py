@@ -232,8 +232,6 @@ class ObservationBatch(BaseModel):
     area: AreaId
     time_s: float = Field(ge=0, le=1e9)
     complete: bool = False
-    route_ends_known: bool = False
-    """True: a vehicle's '' ``next_edge`` means its trip ends on the edge it is on (a client that knows routes, such as SUMO): it is never held there. False: '' may also mean not known."""
     left: list[Id] = Field(default=[], max_length=MAX_BATCH_CAP)
     vehicles: list[VehicleObservation] = Field(max_length=MAX_BATCH_CAP)
 

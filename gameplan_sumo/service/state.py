@@ -182,9 +182,7 @@ class Area:
         return table, expired
 
     @staticmethod
-    def _snapshot(
-        time_s: float, table: dict[str, tuple[float, Row]], route_end_known: bool = False
-    ) -> Snapshot:
+    def _snapshot(time_s: float, table: dict[str, tuple[float, Row]]) -> Snapshot:
         ids = tuple(table)
         rows = [entry[1] for entry in table.values()]
         if not rows:
@@ -203,7 +201,6 @@ class Area:
             nxt,
             after,
             arr(length, dtype=float),
-            route_end_known=route_end_known,
         )
 
     def observe_body(self, body: bytes, max_vehicles: int) -> tuple[dict, int]:
@@ -221,7 +218,7 @@ class Area:
         if repeated is not None:
             return repeated
         table, expired = self._next_table(batch)
-        snap = self._snapshot(batch.time_s, table, batch.route_ends_known)
+        snap = self._snapshot(batch.time_s, table)
         self._check_groups(snap)
         started = time.perf_counter()
         try:
