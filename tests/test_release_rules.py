@@ -272,22 +272,6 @@ def test_a_released_vehicle_still_upstream_is_queued_behind_a_hold_on_its_approa
     assert behind == {"u"}
 
 
-def test_a_vehicle_ending_its_trip_on_an_approach_is_neither_held_nor_an_agent():
-    """drt, FIFO: a vehicle whose route ends on a 4 m approach was held 1 m short of its
-    end, never arrived, and (its movement unknown) blocked every other: a lock. Where the
-    snapshot knows that '' is the route's end (SUMO's backends) it is let be; where '' may
-    mean not known (a roadside client), it is held as before."""
-    rows = [("ends", "W_0", 140.0, 5.0, ""), ("s", "S_0", 149.0, 0.0, "N2")]
-    known = dataclasses.replace(make_snapshot(0, rows), route_end_known=True)
-    ctl = _controller(J, {"ends": 9.0, "s": 1.0})
-    cmds = ctl.decide(known)
-    assert "ends" not in {c.vehicle for c in cmds if isinstance(c, HoldAtStopLine)}
-    assert "ends" not in ctl.junctions["J"].agents
-    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["s"]
-    unsure = _controller(J, {"ends": 9.0, "s": 1.0}).decide(make_snapshot(0, rows))
-    assert "ends" in {c.vehicle for c in unsure if isinstance(c, HoldAtStopLine)}
-
-
 def test_flowing_traffic_stops_only_for_one_that_may_stand_or_crawl_in_its_way():
     # flowing movement 1 yields to movement 0 (crossing 8 m into its 20 m path); slowed, it
     # would go 7 m/s: is slowing enough, or must it stop before the line?

@@ -246,8 +246,8 @@ class TurnController:
             stop_line = stop_line_m[lane]
             for i in idx:
                 v = ids[i]
-                if v in released or snap.ends_here(i):
-                    continue  # released, or its trip ends here: it never crosses
+                if v in released:
+                    continue
                 if stop_line - pos[i] <= zone:
                     zone_entry.setdefault(v, now)
                 if mixed:
@@ -257,7 +257,7 @@ class TurnController:
                     held.add(v)
             lead = traffic.leads[lane]
             v = ids[lead]
-            if v not in released and stop_line - pos[lead] <= zone and not snap.ends_here(lead):
+            if v not in released and stop_line - pos[lead] <= zone:
                 leads[v] = lead
                 j.active_since.setdefault(v, now)
         return leads

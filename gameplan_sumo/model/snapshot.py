@@ -41,9 +41,6 @@ class Snapshot:
     after_next_edge: tuple[str, ...] = ()
     #: Vehicle lengths [m]; empty when not observed (readers assume ``DEFAULT_LENGTH_M``).
     length_m: np.ndarray = field(default_factory=lambda: _NO_LENGTHS)
-    #: True: a '' ``next_edge`` means the vehicle is on its route's last edge (it ends its
-    #: trip there); False: it may also mean not known (a roadside client's observation).
-    route_end_known: bool = False
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -51,10 +48,6 @@ class Snapshot:
     def length_of(self, i: int) -> float:
         """Length of vehicle ``i`` [m] (``DEFAULT_LENGTH_M`` when not observed)."""
         return float(self.length_m[i]) if len(self.length_m) else DEFAULT_LENGTH_M
-
-    def ends_here(self, i: int) -> bool:
-        """Vehicle ``i`` is known to be on its route's last edge."""
-        return self.route_end_known and bool(self.next_edge) and not self.next_edge[i]
 
     def next_edges(self, i: int) -> tuple[str, str]:
         """The next edge of vehicle ``i``'s route and the one after it ('' when unknown)."""

@@ -146,9 +146,7 @@ def _without_moot_holds(commands: Sequence[Command]) -> Sequence[Command]:
     ]
 
 
-def _snapshot_from_rows(
-    time_s: float, ids: list[str], rows: list[tuple], route_end_known: bool = False
-) -> Snapshot:
+def _snapshot_from_rows(time_s: float, ids: list[str], rows: list[tuple]) -> Snapshot:
     """rows: (x, y, speed, angle, lane, lane_pos, next_edge, after_next_edge, length) per
     vehicle, aligned with ``ids``."""
     if not ids:
@@ -166,7 +164,6 @@ def _snapshot_from_rows(
         tuple(nxt),
         tuple(after),
         np.asarray(length, dtype=float),
-        route_end_known=route_end_known,
     )
 
 
@@ -261,7 +258,6 @@ class LibsumoBackend(_SumoApi):
             tuple(a[0] for a in ahead),
             tuple(a[1] for a in ahead),
             np.array(list(map(self._routes.length, ids)), dtype=float),
-            route_end_known=with_routes,
         )
 
     def close(self) -> None:
@@ -336,7 +332,7 @@ class TraciBackend(_SumoApi):
             )
             for i in ids
         ]
-        return _snapshot_from_rows(self.time_s(), ids, rows, route_end_known=with_routes)
+        return _snapshot_from_rows(self.time_s(), ids, rows)
 
     def _order_key(self):
         # the same vehicle order as libsumo's getIDList (insertion order), so both
