@@ -217,3 +217,44 @@ def test_the_major_road_stops_before_the_line_for_a_minor_vehicle_it_could_meet(
     cmds = ctl.decide(_snap(1, [("minor", ":C_1_0", 1, 3), ("major", "W2C_0", 195, 5)]))
     (slow,) = [c for c in cmds if isinstance(c, SetSpeed) and c.vehicle == "major"]
     assert slow.speed_m_s < 5.0, "5 m from the line: no faster than lets it stop there"
+
+
+#: The T with a second minor approach: a (S->E, link 1) meets the major road (link 0) and b
+#: (N->W, link 2); b meets a, not the major road (abstract conflicts, no geometry).
+TWO_MINOR = JunctionModel(
+    "C",
+    "priority",
+    ("W2C_0", "S2C_0", "N2C_0"),
+    (200.0, 200.0, 200.0),
+    ("C2E", "C2W"),
+    (
+        Link(0, "W2C_0", "C2E", "C2E_0", ":C_0_0", "s", "M"),
+        Link(1, "S2C_0", "C2E", "C2E_0", ":C_1_0", "r", "m"),
+        Link(2, "N2C_0", "C2W", "C2W_0", ":C_2_0", "r", "m"),
+    ),
+    foes=frozenset({(0, 1), (1, 0), (1, 2), (2, 1)}),
+    major_lanes=frozenset({"W2C_0"}),
+)
+
+
+def _two_minor(t, rows):
+    ahead = {"W2C_0": "C2E", "S2C_0": "C2E", "N2C_0": "C2W", ":C_0_0": "C2E"}
+    return make_snapshot(t, rows, lambda lane: ahead.get(lane, ""))
+
+
+def test_an_agent_waiting_for_the_major_road_to_pass_holds_up_nobody_behind_it():
+    """a is first in the order but a major-road vehicle is on the junction across its path:
+    waiting for it is waiting for a gap. b, after a in the order, meets only a: it goes
+    (with the order alone it would wait behind a: bs3d's minor roads did, for minutes)."""
+    ctl = TurnController(
+        {"C": TWO_MINOR},
+        FixedBids({"a": 9.0, "b": 1.0}),
+        "fixed",
+        ControlConfig(),
+        True,
+        np.random.default_rng(0),
+    )
+    rows = [("major", ":C_0_0", 2.0, 12.0), ("a", "S2C_0", 199, 0), ("b", "N2C_0", 199, 0)]
+    cmds = ctl.decide(_two_minor(0, rows))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["b"]
+    assert ctl.turn_order("C")[0] == "a", "a keeps its turn"

@@ -220,6 +220,29 @@ class ClearJunction:
 
 
 @dataclass(frozen=True)
+class ClearOfFlowing:
+    """No flowing vehicle (a main road's, a ring's) that may meet it is on the junction:
+    waiting for one to pass is waiting for a gap in flowing traffic, and holds up nobody
+    behind it (each of those is checked against the junction itself)."""
+
+    name: str = "flowing traffic on the junction"
+    stands_aside: bool = False
+    holds_up_behind: bool = False
+
+    def allows(self, p: ReleasePass, c: Candidate) -> bool:
+        model = p.model
+        if not p.concurrent or c.link is None or not model.flowing_lanes:
+            return True
+        links = model.links_by_index()
+        flowing = [
+            t
+            for t in p.occupancy(c.lane)
+            if t[0] is not None and model.flows(links[t[0]].from_lane, links[t[0]])
+        ]
+        return not flowing or not p.state.blocked(c.link, flowing, c, p.margin_s)
+
+
+@dataclass(frozen=True)
 class FlowingGap:
     """Into flowing traffic (a ring, a main road) only through a gap."""
 
@@ -257,6 +280,7 @@ def default_rules(
         OnItsLane(),
         RoomBehind(box),
         NoGridlock(gridlock),
+        ClearOfFlowing(),
         ClearJunction(),
         FlowingGap(flowing),
         WayThrough(chain),

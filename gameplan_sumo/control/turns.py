@@ -13,7 +13,8 @@ One pass per step over all controlled junctions (sees only snapshots, returns co
    is empty and it is first (``concurrent: false``, the paper's one at a time);
 4. traffic on flowing lanes (a roundabout's ring, a main road) is never held: when a
    conflicting vehicle has been released before it, it is slowed to open a gap (and stops
-   before the line for one standing in the box across its path);
+   before the line for one that may stand or crawl in its way); an agent waiting for
+   flowing traffic holds up nobody behind it;
 5. a watchdog releases the first agent when nothing has moved for ``watchdog_s`` while a
    held agent waited;
 6. don't block the box: no release into an exit lane queued back to the junction; waits-for
