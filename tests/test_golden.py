@@ -121,8 +121,22 @@ def test_first_model_reproduces_its_figures(tmp_path):
         assert controlled_figures(case, tmp_path / case, FIRST_MODEL) == first[case], case
 
 
+def _regenerate_first_model_controlled(tmp: Path) -> Path:
+    """The first model's controlled runs move with the controller (not with the human
+    model they guard): ``python -m tests.test_golden --first-model`` after a controller
+    change that is meant to move them, saying why in the commit message."""
+    path = DATA / "golden_first_model_controlled_600s.json"
+    cases = json.loads(path.read_text())
+    doc = {c: controlled_figures(c, tmp / f"first-{c}", FIRST_MODEL) for c in sorted(cases)}
+    path.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    return path
+
+
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory() as tmp:
+        if "--first-model" in sys.argv:
+            print(f"wrote {_regenerate_first_model_controlled(Path(tmp))}", file=sys.stderr)
+            sys.exit(0)
         GOLDEN.write_text(json.dumps(golden_figures(Path(tmp)), indent=2, sort_keys=True) + "\n")
         doc = {c: controlled_figures(c, Path(tmp) / c) for c in sorted(CONTROLLED)}
         GOLDEN_CONTROLLED.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")

@@ -286,3 +286,7 @@ def test_flowing_traffic_stops_only_for_one_that_may_stand_or_crawl_in_its_way()
     assert not state.may_stand_in_path(1, [(0, 11.0, 5.0, 0.0)], crawl), "past the crossing"
     waits = JunctionState(dataclasses.replace(BOX, internal_stop_m=((0, 6.0),)))
     assert waits.may_stand_in_path(1, [(0, -5.0, 5.0, 9.0)], crawl), "may wait at 6 m, in its way"
+    # without a crossing (a merge): a slower car stays ahead of it on its lane (a10kw)
+    merge = JunctionState(dataclasses.replace(BOX, crossing_m=()))
+    assert merge.may_stand_in_path(1, [(0, -3.0, 5.0, 2.0)], crawl), "a slow car merging"
+    assert not merge.may_stand_in_path(1, [(0, -3.0, 5.0, 9.0)], crawl), "a fast one merging"

@@ -58,3 +58,36 @@ def test_a_committed_vehicle_blocks_conflicting_releases_at_the_next_junction():
     assert state["B"].busy("NB_0") == [0], "B's cross traffic must wait for v"
     assert state["B"].busy("AB_0") == [], "vehicles ahead of v on its lane may go"
     assert chain.goes_on("B", "v", 0) is False and chain.goes_on("A", "v", 0) is True
+
+
+def test_a_committed_vehicle_on_its_way_in_stays_committed_until_it_enters_the_box():
+    """fkk_in: a car let go through gneJ30 changed lanes on the 3 m approach to gneJ21 and
+    took another movement there than its lane had said. On the approach it is neither held
+    nor an agent and blocks every movement it may take; in the box, it is released with the
+    movement it entered by."""
+    import numpy as np
+
+    from gameplan_sumo.control import ControlConfig
+    from gameplan_sumo.control.turns import TurnController
+    from gameplan_sumo.model.commands import HoldAtStopLine, Release
+
+    from .conftest import make_snapshot
+    from .test_control import FixedBids
+
+    ctl = TurnController(
+        {"A": A, "B": B}, FixedBids({}), "fixed", ControlConfig(), True, np.random.default_rng(0)
+    )
+    nxt = {"WA_0": "AB", "AB_0": "BE", "NB_0": "BS", ":B_0_0": "BE"}
+
+    def snap(t, rows):
+        return make_snapshot(t, rows, lambda lane: nxt.get(lane, ""))
+
+    cmds = ctl.decide(snap(0, [("v", "WA_0", 189.0, 0.0)]))
+    assert [c.vehicle for c in cmds if isinstance(c, Release)] == ["v"]
+    cmds = ctl.decide(snap(1, [("v", "AB_0", 5.0, 5.0), ("c", "NB_0", 189.0, 0.0)]))
+    assert "v" in ctl.junctions["B"].committed and "v" not in ctl.junctions["B"].released
+    assert "v" not in {c.vehicle for c in cmds if isinstance(c, HoldAtStopLine)}
+    assert "v" not in ctl.junctions["B"].agents
+    assert not [c for c in cmds if isinstance(c, Release) and c.vehicle == "c"], "v's way"
+    ctl.decide(snap(2, [("v", ":B_0_0", 1.0, 6.0), ("c", "NB_0", 189.0, 0.0)]))
+    assert ctl.junctions["B"].released.get("v") == 0 and "v" not in ctl.junctions["B"].committed

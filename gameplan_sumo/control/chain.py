@@ -111,24 +111,25 @@ class ShortApproaches:
         present: set[str],
         in_network: dict[str, int],
     ) -> Iterator[tuple[str, int | None]]:
-        """Committed vehicles that have arrived at ``j``, with the movement they take (to be
-        released there with no hold: they could not stop); ones that went elsewhere are
-        forgotten."""
+        """Committed vehicles that have entered ``j``'s box, with the movement they took (to
+        be released there: they could not stop); ones that went elsewhere are forgotten. One
+        still on an approach stays committed, blocking every movement it may take from its
+        edge, and is neither held nor an agent: it may still change lanes (fkk_in: a car let
+        go through gneJ30 onto a 3 m approach changed lanes there and took another movement
+        through gneJ21 than its lane had said, into a bicycle let go meanwhile)."""
         if not j.committed:
             return
         network, jid = self._network, j.model.id
-        on = {snap.ids[i]: i for idx in traffic.on_lanes.values() for i in idx}
+        on = {snap.ids[i] for idx in traffic.on_lanes.values() for i in idx}
         inside = {snap.ids[i]: i for i in traffic.inside}
         for v, (_, src, _) in list(j.committed.items()):
-            if v in on or v in inside:
+            if v in inside:
                 del j.committed[v]
                 if v in j.released:
                     continue
-                link = (
-                    network.movement_of(jid, snap, on[v])
-                    if v in on
-                    else network.entered_by(snap.lane[inside[v]])
-                )
+                link = network.entered_by(snap.lane[inside[v]])
                 yield v, link.index if link else None
+            elif v in on:
+                continue  # on its way in: committed still
             elif v not in present and (v not in in_network or not self.coming(jid, v, src)):
                 del j.committed[v]

@@ -208,12 +208,13 @@ class JunctionState:
         return [t for t in self.inside(occupancy) if t[3] < STANDING_M_S]
 
     def may_stand_in_path(self, link: int, occupancy: list[Taken], crawl_m_s: float) -> bool:
-        """May a vehicle of ``occupancy`` whose path crosses movement ``link`` stand, or crawl,
+        """May a vehicle of ``occupancy`` whose path meets movement ``link`` stand, or crawl,
         in its way: one not in view (let go upstream) or of unknown movement, one standing in
-        the box, one that may wait at its internal stop before it is past, or a short one (a
-        bicycle, by its length) slower than ``crawl_m_s`` [m/s]? A flowing vehicle that must
-        yield to such a one stops before the line; slowing is enough for any other (a car
-        that sets off accelerates as the release's timing bounds assume)."""
+        the box, one that may wait at its internal stop before it is past, or one slower than
+        ``crawl_m_s`` [m/s] that is a short one (a bicycle, by its length) or merges into its
+        lane (ahead of it after the merge)? A flowing vehicle that must yield to such a one
+        stops before the line; slowing is enough for any other (a car that sets off across
+        its path accelerates as the release's timing bounds assume)."""
         model = self.model
         for a, rear, length, speed in occupancy:
             if a is None or rear == -math.inf:
@@ -227,7 +228,7 @@ class JunctionState:
             if (
                 (0.0 < front < path_m and speed < STANDING_M_S)
                 or front < model.internal_stop_at_m(a) < past_m
-                or (length < SHORT_VEHICLE_M and speed < crawl_m_s)
+                or ((length < SHORT_VEHICLE_M or clear is None) and speed < crawl_m_s)
             ):
                 return True
         return False

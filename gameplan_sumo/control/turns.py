@@ -238,7 +238,7 @@ class TurnController:
         the active agents (vehicle -> snapshot index)."""
         model, now = j.model, snap.time_s
         zone, ids, pos = self.network.zone_length_m, snap.ids, snap.lane_pos_m
-        released, held, zone_entry = j.released, j.held, j.zone_entry_s
+        released, held, zone_entry, committed = j.released, j.held, j.zone_entry_s, j.committed
         stop_line_m = self.network.stop_line_m
         leads: dict[str, int] = {}
         for lane, idx in traffic.on_lanes.items():
@@ -247,8 +247,8 @@ class TurnController:
             stop_line = stop_line_m[lane]
             for i in idx:
                 v = ids[i]
-                if v in released:
-                    continue
+                if v in released or v in committed:
+                    continue  # let go here, or on its way through from the junction before
                 if stop_line - pos[i] <= zone:
                     zone_entry.setdefault(v, now)
                 if mixed:
@@ -258,7 +258,7 @@ class TurnController:
                     held.add(v)
             lead = traffic.leads[lane]
             v = ids[lead]
-            if v not in released and stop_line - pos[lead] <= zone:
+            if v not in released and v not in committed and stop_line - pos[lead] <= zone:
                 leads[v] = lead
                 j.active_since.setdefault(v, now)
         return leads
