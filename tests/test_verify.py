@@ -22,6 +22,11 @@ def test_sample_spreads_over_configurations():
     specs = [RunSpec(f"k{c}{s}", "b", {"strategy": c}, s) for c in "xyz" for s in (1, 2, 3)]
     assert [s.key for s in sample(specs, 4)] == ["kx1", "ky1", "kz1", "kx2"]
     assert sample(specs, None) == specs
+    many = [RunSpec(f"k{c}{s}", "b", {"strategy": c}, s) for c in "abcdefghij" for s in (1, 2)]
+    picked = [s.key for s in sample(many, 3)]
+    assert len(set(picked)) == 3 and all(k.endswith("1") for k in picked), "first seeds"
+    assert picked != ["ka1", "kb1", "kc1"], "drawn over the study, not its first ones"
+    assert picked == [s.key for s in sample(many, 3)], "the same each time"
 
 
 def test_compare_rows_skips_inputs_and_identities_and_sees_a_changed_figure():

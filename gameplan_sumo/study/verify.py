@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import random
 import re
 import tempfile
 from collections.abc import Callable, Iterator
@@ -158,8 +159,11 @@ def _roots(folder: Path) -> list[Path]:
 
 
 def sample(specs: list[RunSpec], n: int | None) -> list[RunSpec]:
-    """``n`` runs spread over the study's configurations: the first seed of each
-    configuration (block and overrides) in order, then the second, ... (all with None)."""
+    """``n`` runs spread over the study's configurations (block and overrides): fewer than
+    there are configurations, the first seed of ``n`` of them drawn at random with a fixed
+    seed (the same ones each time; over every block, not only the first, and not every k-th,
+    which can keep to one strategy); else the first seed of each in order, then the second,
+    ... (all with None)."""
     if n is None or n >= len(specs):
         return list(specs)
     configs: dict[str, list[RunSpec]] = {}
@@ -167,6 +171,9 @@ def sample(specs: list[RunSpec], n: int | None) -> list[RunSpec]:
         configs.setdefault(json.dumps([s.block, s.params], sort_keys=True, default=str), []).append(
             s
         )
+    if n < len(configs):
+        firsts = [runs[0] for runs in configs.values()]
+        return [firsts[i] for i in sorted(random.Random(0).sample(range(len(firsts)), n))]
     picked: list[RunSpec] = []
     depth = 0
     while len(picked) < n:
