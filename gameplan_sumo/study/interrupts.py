@@ -43,6 +43,12 @@ def install_stop_request() -> Callable[[], None]:
     command); outside the main thread, where handlers cannot be set, nothing changes.
     Returns what puts the handlers before it back, unless a stop was requested: both then
     stay ignored until the process ends."""
+    return _install(restore_after_a_stop=False)
+
+
+def _install(restore_after_a_stop: bool) -> Callable[[], None]:
+    """A stop request as both signals' handler; what puts the earlier handlers back (after
+    a stop too, or not)."""
     global _active
     if threading.current_thread() is not threading.main_thread():
         return lambda: None
@@ -51,7 +57,7 @@ def install_stop_request() -> Callable[[], None]:
 
     def restore() -> None:
         global _active
-        if stop.requested:
+        if stop.requested and not restore_after_a_stop:
             return
         _active = None
         for s, h in previous.items():
@@ -73,15 +79,11 @@ def interrupt_once() -> Iterator[None]:
     are ignored). Inside an installed request (the command line's) it changes nothing;
     else the handlers before it come back on leaving. Outside the main thread, where
     handlers cannot be set, nothing changes."""
-    global _active
-    if _active is not None or threading.current_thread() is not threading.main_thread():
+    if _active is not None:
         yield
         return
-    _active = StopRequest()
-    previous = {s: signal.signal(s, _active) for s in _SIGNALS}
+    restore = _install(restore_after_a_stop=True)
     try:
         yield
     finally:
-        _active = None
-        for s, h in previous.items():
-            signal.signal(s, h)
+        restore()

@@ -201,18 +201,10 @@ def _run_sweep(
                 raise_if_stop_requested()
                 for fut in finished:
                     spec = futures[fut]
-                    try:
-                        row = fut.result()
-                    except Exception as exc:  # noqa: BLE001 - the worker died (killed, out of memory)
-                        attempts[spec.key] = attempts.get(spec.key, 0) + 1
-                        if attempts[spec.key] < 2:
-                            todo.append(spec)
-                            continue
-                        row = {
-                            "status": "failed",
-                            "error": f"worker died: {type(exc).__name__}: {exc}",
-                            **_row(spec, {}),
-                        }
+                    row = _outcome(fut, spec, attempts)
+                    if row is None:  # its worker died: once more
+                        todo.append(spec)
+                        continue
                     rows[spec.key] = row
                     failed += row["status"] == "failed"
                     report()
@@ -235,6 +227,22 @@ def _run_sweep(
     if auctions:
         write_parquet(out_dir / SWEEP_AUCTIONS, pd.concat(auctions, ignore_index=True))
     return normalise(table)
+
+
+def _outcome(fut: Future, spec: RunSpec, attempts: dict[str, int]) -> dict[str, Any] | None:
+    """A finished run's row; None when its worker died (killed, out of memory) for the
+    first time (it runs again), a failed row the second time (``attempts`` counts)."""
+    try:
+        return fut.result()
+    except Exception as exc:  # noqa: BLE001 - the worker died, not the run
+        attempts[spec.key] = attempts.get(spec.key, 0) + 1
+        if attempts[spec.key] < 2:
+            return None
+        return {
+            "status": "failed",
+            "error": f"worker died: {type(exc).__name__}: {exc}",
+            **_row(spec, {}),
+        }
 
 
 def _finished(run_dir: Path) -> dict[str, Any] | None:
