@@ -70,3 +70,30 @@ def test_compatible_feeder_and_cross_movements_go_together():
     rows = [("a", "F_0", 95.0, 0.0, "S", "N2"), ("n", "N_0", 115.0, 0.0, "S2", "")]
     released = {c.vehicle for c in ctl.decide(_snap(0, rows)) if type(c).__name__ == "Release"}
     assert released == {"a", "n"}
+
+
+def test_a_feeder_lane_feeding_two_approach_lanes_takes_the_movement_of_the_one_that_goes_on():
+    """fkk_in: feeder 737320747#4_3 feeds approach lanes _3 and _4 of gneJ21; only _3 goes on
+    to the vehicle's edge after. Its movement was taken as the approach edge's first one (from
+    _1), and it crossed a truck that movement did not meet."""
+    import dataclasses
+
+    from gameplan_sumo.model.network import Lane
+
+    two = dataclasses.replace(
+        J,
+        incoming_lanes=("S_0", "S_1", "S_2", "N_0"),
+        incoming_lane_length_m=(8.0, 8.0, 8.0, 120.0),
+        links=(
+            Link(0, "S_0", "E", "E_0", ":J_0_0", "s", "m"),
+            Link(1, "N_0", "S2", "S2_0", ":J_1_0", "s", "m"),
+            Link(2, "S_1", "E", "E_1", ":J_2_0", "s", "m"),
+        ),
+        feeders=(
+            Feeder("F_1", "S_1", 100.0, 8.0, "K"),
+            Feeder("F_1", "S_2", 100.0, 8.0, "K"),
+        ),
+    )
+    assert two.movement("F_1", "S", "E").index == 2, "from S_1, which F_1 feeds"
+    assert two.feeds("F_1") == ("S_1", "S_2") and two.fed_by("F_1") == "S_1"
+    assert two.feeds("N_0") == () and Lane.of("S_1").edge == "S"

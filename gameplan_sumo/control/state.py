@@ -164,7 +164,7 @@ class JunctionState:
         start = self.model.links_by_index()[link].from_lane
         if lane == start or front.of(start) == -math.inf:
             return False
-        if self.model.fed_by(lane) == start:
+        if start in self.model.feeds(lane):
             return True
         upstream = lane not in front.on_lanes and bool(snap.next_edge)
         return upstream and snap.next_edge[i] == Lane.of(start).edge

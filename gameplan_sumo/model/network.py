@@ -148,20 +148,34 @@ class JunctionModel:
         ``after_next_edge``: on an incoming lane, :meth:`link_for`; on a feeder, the movement
         from the short approach it feeds (None when unknown, or when the vehicle does not
         take that approach)."""
-        feeds = self.fed_by(lane)
-        if feeds is None:
+        fed = self._feeds.get(lane)
+        if fed is None:
             return self.link_for(lane, next_edge)
-        if next_edge != Lane.of(feeds).edge:
+        if next_edge != Lane.of(fed[0]).edge:
             return None
-        return self.link_for(feeds, after_next_edge)
+        # the lanes it feeds, the one with a movement of its own onto the edge first (a
+        # feeder lane may feed two: fkk_in's 737320747#4_3 feeds _3 and _4, and only _3 goes
+        # on; the edge's first movement, from _1, was taken for it)
+        exact = [k for k in self.links if k.from_lane in fed and k.to_edge == after_next_edge]
+        return exact[0] if exact else self.link_for(fed[0], after_next_edge)
 
     def fed_by(self, lane: str) -> str | None:
-        """The short approach that feeder ``lane`` leads onto (None: not a feeder here)."""
-        return self._feeds.get(lane)
+        """The (first) short approach lane that feeder ``lane`` leads onto (None: not a
+        feeder here)."""
+        fed = self._feeds.get(lane)
+        return fed[0] if fed else None
+
+    def feeds(self, lane: str) -> tuple[str, ...]:
+        """Every approach lane feeder ``lane`` leads onto (none: not a feeder here)."""
+        return self._feeds.get(lane, ())
 
     @functools.cached_property
-    def _feeds(self) -> dict[str, str]:
-        return {f.lane: f.feeds for f in self.feeders}
+    def _feeds(self) -> dict[str, tuple[str, ...]]:
+        """feeder lane -> the approach lanes it leads onto, in the network's order."""
+        out: dict[str, tuple[str, ...]] = {}
+        for f in self.feeders:
+            out[f.lane] = (*out.get(f.lane, ()), f.feeds)
+        return out
 
     def _find_link(self, lane: str, next_edge: str) -> Link | None:
         edge = _edge_of(lane)
