@@ -290,3 +290,6 @@ def test_flowing_traffic_stops_only_for_one_that_may_stand_or_crawl_in_its_way()
     merge = JunctionState(dataclasses.replace(BOX, crossing_m=()))
     assert merge.may_stand_in_path(1, [(0, -3.0, 5.0, 2.0)], crawl), "a slow car merging"
     assert not merge.may_stand_in_path(1, [(0, -3.0, 5.0, 9.0)], crawl), "a fast one merging"
+    # not in view yet, on a movement that does not meet the flowing one: no reason to stop
+    apart = JunctionState(dataclasses.replace(BOX, foes=frozenset()))
+    assert not apart.may_stand_in_path(1, [(0, -math.inf, 5.0, 0.0)], crawl), "no foe"

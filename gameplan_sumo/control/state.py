@@ -209,7 +209,7 @@ class JunctionState:
 
     def may_stand_in_path(self, link: int, occupancy: list[Taken], crawl_m_s: float) -> bool:
         """May a vehicle of ``occupancy`` whose path meets movement ``link`` stand, or crawl,
-        in its way: one not in view (let go upstream) or of unknown movement, one standing in
+        in its way: one of unknown movement, one not in view (let go upstream), one standing in
         the box, one that may wait at its internal stop before it is past, or one slower than
         ``crawl_m_s`` [m/s] that is a short one (a bicycle, by its length) or merges into its
         lane (ahead of it after the merge)? A flowing vehicle that must yield to such a one
@@ -217,10 +217,12 @@ class JunctionState:
         its path accelerates as the release's timing bounds assume)."""
         model = self.model
         for a, rear, length, speed in occupancy:
-            if a is None or rear == -math.inf:
+            if a is None:
                 return True
             if not model.blocks(a, link, rear, length):
                 continue
+            if rear == -math.inf:
+                return True
             front = rear + length
             path_m = model.path_length_of_m(a)
             clear = model.clear_after_m(a, link)
