@@ -13,7 +13,14 @@ from click.testing import CliRunner
 
 from gameplan_sumo.cli import main
 from gameplan_sumo.config.sweep_file import RunSpec
-from gameplan_sumo.study.verify import compare_rows, read_recorded, resolve_base, sample
+from gameplan_sumo.study.verify import (
+    RunCheck,
+    compare_rows,
+    platforms_apart,
+    read_recorded,
+    resolve_base,
+    sample,
+)
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -35,6 +42,21 @@ def test_compare_rows_skips_inputs_and_identities_and_sees_a_changed_figure():
     assert compare_rows(old, {**old, "collisions": 3}) == ([("collisions", 2, 3)], 2)
     moved = {**old, "net_file": "/cache/a/net.xml"}
     assert compare_rows(moved, {**moved, "net_file": "net.xml"})[0] == []
+
+
+def test_a_differing_rerun_names_both_platforms_only_when_they_differ():
+    here = {"platform": "Linux x86_64, glibc 2.36, Xeon, Python 3.11.2"}
+    assert platforms_apart(here, dict(here)) == ""
+    there = {"platform": "Linux x86_64, glibc 2.31, EPYC, Python 3.11.2"}
+    assert "glibc 2.31" in platforms_apart(there, here) and "glibc 2.36" in platforms_apart(
+        there, here
+    )
+    assert "not recorded" in platforms_apart({"platform": float("nan")}, here), "an older table"
+    assert compare_rows(there, here) == ([], 0), "an identity, not a figure"
+    check = RunCheck(
+        RunSpec("k", "b", {}, 1), (("x", 1, 2),), compared=1, platforms=platforms_apart(there, here)
+    )
+    assert "glibc 2.31" in check.describe()
 
 
 def test_recorded_commit_and_command_and_a_moved_base(tmp_path):

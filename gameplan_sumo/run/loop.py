@@ -63,6 +63,7 @@ from .files import (
 )
 from .identity import scenario_digest
 from .junctions import collisions_at_observed, conflicts_at_junctions, junction_table
+from .platform_id import platform_id
 from .prepare import PreparedRun, write_inputs
 from .records import auction_records, control_figures
 from .ssm import read_conflicts, safety_figures, serious
@@ -321,6 +322,7 @@ def _summarise(
         backend=backend,
         sumo_version=sumo_version(),
         gameplan_sumo_version=__version__,
+        platform=platform_id(),
         sumo_options=prep.sumo_options(),
         step_length_s=s.step_length_s,
         duration_s=s.duration_s,

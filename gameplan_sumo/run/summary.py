@@ -235,6 +235,8 @@ class RunSummary:
     collisions_controlled: int = 0
     #: Outages of the decision service (``run --decision-service`` only).
     service: ServiceOutage | None = None
+    #: Where it ran (OS, C library, CPU, Python: ``run/platform_id.py``).
+    platform: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """The flat mapping written to ``summary.json``."""

@@ -39,6 +39,7 @@ NOT_COMPARED = frozenset(
         "wall_s",
         "scenario_digest",
         "gameplan_sumo_version",
+        "platform",
     }
 )
 #: Columns recorded in a form that changed without the run changing: compared as normalised.
@@ -66,6 +67,8 @@ class RunCheck:
     #: The re-run failed (its error); a failure is a difference.
     error: str | None = None
     compared: int = 0
+    #: Where the committed run and the re-run ran, when they are not the same ("" if so).
+    platforms: str = ""
 
     @property
     def same(self) -> bool:
@@ -81,7 +84,10 @@ class RunCheck:
             return f"same    {head} ({self.compared} figures)"
         shown = "; ".join(f"{k} {a!r} -> {b!r}" for k, a, b in self.differences[:6])
         more = len(self.differences) - 6
-        return f"DIFFERS {head}: {shown}" + (f" (+{more} more)" if more > 0 else "")
+        tail = (f" (+{more} more)" if more > 0 else "") + (
+            f" [{self.platforms}]" if self.platforms else ""
+        )
+        return f"DIFFERS {head}: {shown}{tail}"
 
 
 @dataclass
@@ -201,6 +207,16 @@ def compare_rows(committed: dict[str, Any], now: dict[str, Any]) -> tuple[list, 
     return diffs, compared
 
 
+def platforms_apart(committed: dict[str, Any], now: dict[str, Any]) -> str:
+    """Where the two runs ran, if not on the same platform ("" if the same): results of a
+    large network can differ in their last bits between C libraries and CPUs."""
+    a, b = committed.get("platform"), now.get("platform")
+    a = "" if _missing(a) else str(a)
+    if a == (b or ""):
+        return ""
+    return f"made on {a or 'a platform not recorded'}; re-run on {b or 'a platform not recorded'}"
+
+
 def _equal(a: Any, b: Any) -> bool:
     if _missing(a) or _missing(b):
         return _missing(a) and _missing(b)
@@ -246,7 +262,12 @@ def _checks(
             check = RunCheck(spec, error=str(row.get("error")))
         else:
             diffs, n = compare_rows(study.committed[spec.key], row)
-            check = RunCheck(spec, tuple(diffs), compared=n)
+            check = RunCheck(
+                spec,
+                tuple(diffs),
+                compared=n,
+                platforms=platforms_apart(study.committed[spec.key], row),
+            )
         if on_check is not None:
             on_check(check)
         yield check
