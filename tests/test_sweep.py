@@ -15,6 +15,7 @@ from gameplan_sumo.cli import main
 from gameplan_sumo.config import load_scenario
 from gameplan_sumo.config.sweep_file import load_sweep, run_key
 from gameplan_sumo.model.errors import ScenarioError
+from gameplan_sumo.run.identity import code_digest
 from gameplan_sumo.study.pool import local_executor
 from gameplan_sumo.study.sweep import run_sweep
 
@@ -106,6 +107,28 @@ def test_resume_reruns_only_what_is_missing(tmp_path):
     pd.testing.assert_frame_equal(
         second.drop(columns="wall_s"), third.drop(columns="wall_s"), check_dtype=False
     )
+
+
+@pytest.mark.sumo
+def test_resume_runs_again_what_other_code_made_unless_asked_to_keep_it(tmp_path):
+    sw = load_sweep(sweep_file(tmp_path, SMALL))
+    out = tmp_path / "out"
+    first = run_sweep(sw, out, local_executor(2))
+    assert set(first["code_digest"]) == {code_digest()}
+    old = out / "runs" / sw.runs[0].key / "summary.json"
+    summary = json.loads(old.read_text())
+    old.write_text(json.dumps({**summary, "code_digest": "made-elsewhere"}))  # an older tree
+    notes: list[str] = []
+    kept = run_sweep(
+        sw, out, local_executor(2), resume=True, keep_other_code=True, on_note=notes.append
+    )
+    assert notes == ["1 finished runs were made by other code: kept (--keep-other-code)"]
+    assert "made-elsewhere" in set(kept["code_digest"])
+    notes.clear()
+    again = run_sweep(sw, out, local_executor(2), resume=True, on_note=notes.append)
+    assert notes == ["1 finished runs were made by other code: run again"]
+    assert set(again["code_digest"]) == {code_digest()}, "run again by this code"
+    assert json.loads(old.read_text())["code_digest"] == code_digest()
 
 
 @pytest.mark.sumo

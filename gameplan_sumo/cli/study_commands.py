@@ -163,6 +163,11 @@ def compare(
     "--resume", is_flag=True, help="Finish this sweep in OUT: skip runs whose results are complete."
 )
 @click.option(
+    "--keep-other-code",
+    is_flag=True,
+    help="With --resume: keep finished runs made by other code too (default: run them again).",
+)
+@click.option(
     "--force",
     is_flag=True,
     help="Write into OUT even if it holds another sweep (its runs.parquet is kept beside).",
@@ -178,6 +183,7 @@ def sweep(
     workers: int | None,
     scheduler: str | None,
     resume: bool,
+    keep_other_code: bool,
     force: bool,
     dry_run: bool,
 ) -> None:
@@ -218,6 +224,8 @@ def sweep(
             resume=resume,
             progress=_sweep_progress(bar),
             force=force,
+            keep_other_code=keep_other_code,
+            on_note=lambda note: click.echo(f"resume: {note}", err=True),
         )
     except SweepInterrupted as exc:
         bar.close()

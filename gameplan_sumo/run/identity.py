@@ -33,6 +33,19 @@ def file_digest(path: Path) -> str:
     return _file_digest(str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
 
 
+@functools.cache
+def code_digest() -> str:
+    """Hex digest (16 digits) of the package's own source (every ``.py`` file under
+    ``gameplan_sumo/``, by path and content): which code made a run, recorded in its summary,
+    so that ``sweep --resume`` does not mix runs of other code into a study unnoticed."""
+    root = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
 def scenario_digest(scenario: Scenario, net_path: Path | None = None) -> str:
     """Hex digest of the resolved scenario (its name aside), the network's content and the
     package version. ``net_path``: the resolved network (resolved here when not given)."""

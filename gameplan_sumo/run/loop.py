@@ -61,7 +61,7 @@ from .files import (
     write_json,
     write_parquet,
 )
-from .identity import scenario_digest
+from .identity import code_digest, scenario_digest
 from .junctions import collisions_at_observed, conflicts_at_junctions, junction_table
 from .platform_id import platform_id
 from .prepare import PreparedRun, write_inputs
@@ -323,6 +323,7 @@ def _summarise(
         sumo_version=sumo_version(),
         gameplan_sumo_version=__version__,
         platform=platform_id(),
+        code_digest=code_digest(),
         sumo_options=prep.sumo_options(),
         step_length_s=s.step_length_s,
         duration_s=s.duration_s,

@@ -237,6 +237,8 @@ class RunSummary:
     service: ServiceOutage | None = None
     #: Where it ran (OS, C library, CPU, Python: ``run/platform_id.py``).
     platform: str = ""
+    #: Which code made it: the digest of the package's source (``identity.code_digest``).
+    code_digest: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """The flat mapping written to ``summary.json``."""

@@ -35,7 +35,7 @@ from ..run.files import (
     write_json,
     write_parquet,
 )
-from ..run.identity import scenario_digest
+from ..run.identity import code_digest, scenario_digest
 from ..sumo.networks import resolve_network
 from .interrupts import interrupt_once, raise_if_stop_requested
 from .pool import ExecutorFactory
@@ -117,6 +117,8 @@ def run_sweep(
     resume: bool = False,
     progress: Callable[[int, int, int], None] | None = None,
     force: bool = False,
+    keep_other_code: bool = False,
+    on_note: Callable[[str], None] | None = None,
 ) -> pd.DataFrame:
     """Execute every run not already complete (with ``resume``), then write
     ``runs.parquet`` and ``auctions.parquet``; returns the runs table.
@@ -125,7 +127,10 @@ def run_sweep(
     another sweep runs there now, or when it holds another sweep (or, without ``resume``,
     this one) unless ``force``. With ``resume``, a run is complete if its folder has a
     readable ``summary.json`` (a corrupt one is run again), or if it has no folder and an
-    earlier ``runs.parquet`` (say, a committed one) lists it as done. While runs go on,
+    earlier ``runs.parquet`` (say, a committed one) lists it as done, and it was made by
+    this code (``code_digest``; with ``keep_other_code`` also by other code: e.g. runs
+    without a controller, which a controller change leaves alone); ``on_note`` hears how
+    many were made by other code. While runs go on,
     ``runs.parquet`` is rewritten (atomically) every ``CHECKPOINT_S`` with the runs finished
     so far; on Ctrl-C or SIGTERM (however often repeated) it is written before the workers
     are stopped. ``progress(done, failed, total)`` is called after each run. A worker that
@@ -136,7 +141,9 @@ def run_sweep(
     with folder_lock(out_dir):
         check_owner(out_dir, sweep, resume, force)
         with interrupt_once():
-            return _run_sweep(sweep, out_dir, executor_factory, resume, progress)
+            return _run_sweep(
+                sweep, out_dir, executor_factory, resume, progress, keep_other_code, on_note
+            )
 
 
 def _run_sweep(
@@ -145,6 +152,8 @@ def _run_sweep(
     executor_factory: ExecutorFactory,
     resume: bool,
     progress: Callable[[int, int, int], None] | None,
+    keep_other_code: bool = False,
+    on_note: Callable[[str], None] | None = None,
 ) -> pd.DataFrame:
     runs_dir = out_dir / "runs"
     write_json(
@@ -164,15 +173,29 @@ def _run_sweep(
     rows: dict[str, dict[str, Any]] = {}
     earlier = _earlier_rows(out_dir) if resume else {}
     todo = []
+    here, other_code = code_digest(), 0
     for spec in sweep.runs:
         run_dir = runs_dir / spec.key
         summary = _finished(run_dir) if resume else None
+        row = None
         if summary is not None:
-            rows[spec.key] = {"status": "done", **_row(spec, summary)}
+            row = {"status": "done", **_row(spec, summary)}
         elif spec.key in earlier and not run_dir.exists():  # e.g. a fresh clone of the results
-            rows[spec.key] = earlier[spec.key]
-        else:
+            row = earlier[spec.key]
+        if row is not None and row.get("code_digest") != here:
+            other_code += 1  # made by other code (or before the digest was recorded)
+            if not keep_other_code:
+                (run_dir / SUMMARY).unlink(missing_ok=True)  # not complete until re-run
+                row = None
+        if row is None:
             todo.append(spec)
+        else:
+            rows[spec.key] = row
+    if other_code and on_note:
+        on_note(
+            f"{other_code} finished runs were made by other code: "
+            + ("kept (--keep-other-code)" if keep_other_code else "run again")
+        )
     failed = 0
     last_checkpoint = time.monotonic()
 

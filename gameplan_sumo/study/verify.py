@@ -40,6 +40,7 @@ NOT_COMPARED = frozenset(
         "scenario_digest",
         "gameplan_sumo_version",
         "platform",
+        "code_digest",
     }
 )
 #: Columns recorded in a form that changed without the run changing: compared as normalised.
