@@ -99,6 +99,21 @@ REGISTRATIONS = {
         422,
         "strategy",
     ),
+    "the oracle ablation (it reads the simulated drivers' valuations)": (
+        registration(area="y", junction=junction(id="Y"), strategy="oracle"),
+        422,
+        "strategy",
+    ),
+    "unknown bid memory (a scenario refuses it too)": (
+        registration(area="y", junction=junction(id="Y"), behavior={"bid_memory": "zzz"}),
+        422,
+        "behavior.bid_memory",
+    ),
+    "unknown profile": (
+        registration(area="y", junction=junction(id="Y"), behavior={"profile": "cmetric"}),
+        422,
+        "behavior.profile",
+    ),
     "link from no incoming lane": (
         registration(area="y", junction=bad_link()),
         422,

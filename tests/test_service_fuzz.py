@@ -5,9 +5,13 @@ bodies).
 
 Bounded: a few dozen examples per operation and mode against one real server process.
 Cases are pointed at registered areas with their keys: observations and defections at
-area ``x`` (positive observations get an increasing ``time_s`` and unique vehicle ids, so
-that they reach the controller and are accepted); replacing, resetting and deleting at a
-scratch area made again whenever a case deleted it.
+area ``x``, replacing, resetting and deleting at a scratch area made again whenever a case
+deleted it. Positive cases are made to reach the controller, keeping what was drawn but
+for what JSON Schema cannot say: observations get an increasing ``time_s`` and unique
+vehicle ids; a defection names a vehicle just observed at junction X; a registration gets
+an explicit model whose links name its lanes, a strategy that orders turns, and its
+cross-field rules met (``wallet_min <= wallet_max``, a window of two steps), keeping its
+drawn settings, and the area made then decides a batch. Every such case must be accepted.
 
 Schema-violating cases must be refused; 413 (a body or batch above the service's limits)
 counts as a refusal, which schemathesis' default list does not say. A failure of
@@ -24,13 +28,14 @@ import schemathesis
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from schemathesis import GenerationMode
-from schemathesis.checks import positive_data_acceptance
 
+from gameplan_sumo.control import ControlConfig, available_strategies
 from gameplan_sumo.service.app import create_app
 from gameplan_sumo.service.process import service_process
 from gameplan_sumo.service.schema import ObservationAnswer
+from gameplan_sumo.service.warmup import CROSSING, SPEEDS
 
-from .test_service import KEYS, fresh, send
+from .test_service import KEYS, fresh, send, vehicle
 
 EXAMPLES = 25
 #: Fewer for replacing: the same Registration schema as creating, and slow to generate.
@@ -45,9 +50,19 @@ CASES = [
     or spec.get("requestBody")
     or any(p["in"] != "path" for p in spec.get("parameters", ()))
 ]
-#: Operations whose schema-valid requests may still be refused: a registration's cross-field
-#: rules (``net_file`` or ``junctions``, links naming its lanes, ...) are no JSON Schema.
-SEMANTIC = {("POST", "/v1/areas"), ("PUT", "/v1/areas/{area_id}")}
+#: Strategies an area can run: ``sumo`` orders no turns, the ``oracle`` ablation reads the
+#: simulated drivers' valuations (both refused with 422, tested in test_service_bad_input).
+STRATEGIES = [s for s in available_strategies() if s not in ("sumo", "oracle")]
+TURNS = itertools.count()
+#: Operations whose every positive case is made to reach the controller and be accepted.
+AIMED = [
+    ("POST", "/v1/observations"),
+    ("POST", "/v1/defections"),
+    ("POST", "/v1/areas"),
+    ("PUT", "/v1/areas/{area_id}"),
+    ("POST", "/v1/areas/{area_id}/reset"),
+    ("DELETE", "/v1/areas/{area_id}"),
+]
 #: Answers that refuse a schema-violating case: schemathesis' defaults (where a 5xx then
 #: fails ``not_a_server_error``)...
 REFUSED = ["400", "401", "403", "404", "405", "406", "409", "415", "422", "428", "429", "5xx"]
@@ -110,7 +125,50 @@ def aim(case, service_url, method, path, mode) -> dict[str, str]:
             ][:50]
         if method == "PUT":
             body.pop("area", None)
+        if path == "/v1/defections":
+            body |= {"junction": "X", "vehicle": "defector", "time_s": observed(service_url)}
+        if path in ("/v1/areas", "/v1/areas/{area_id}"):
+            buildable(body, area=None if method == "PUT" else f"made{next(TURNS)}")
     return auth
+
+
+def observed(service_url) -> float:
+    """Observe a vehicle ``defector`` on an approach of area x; the time [s]."""
+    t = float(next(CLOCK))
+    body = {"area": "x", "time_s": t, "vehicles": [vehicle("defector", "N2X_0", 90.0)]}
+    status, answer = send(service_url, "POST", "/v1/observations", body, token=TOKEN)
+    assert status == 200, answer
+    return t
+
+
+def buildable(body: dict, area: str | None) -> None:
+    """Make a drawn registration one the service can build, keeping its drawn settings."""
+    for field in ("net_file", "junction_ids", "speed_limit_m_s", "area"):
+        body.pop(field, None)
+    body |= {"junctions": [CROSSING], "lane_speed_m_s": SPEEDS}
+    body["strategy"] = STRATEGIES[next(TURNS) % len(STRATEGIES)]
+    if area is not None:
+        body["area"] = area
+    control, defaults = body.setdefault("control", {}), ControlConfig()
+    low = control.get("wallet_min", defaults.wallet_min)
+    high = control.get("wallet_max", defaults.wallet_max)
+    control["wallet_min"], control["wallet_max"] = min(low, high), max(low, high)
+    behavior = body.setdefault("behavior", {})
+    two_steps = 2 * body.get("step_length_s", 0.5)
+    behavior["window_s"] = max(behavior.get("window_s", 5.0), two_steps)
+
+
+def decides(service_url, area: str, key: str) -> None:
+    """The area just made decides a batch of two vehicles (its drawn settings at work)."""
+    two = [vehicle("a", "N2X_0", 70.0), vehicle("b", "W2X_0", 60.0)]
+    body = {"area": area, "time_s": 1.0, "complete": True, "vehicles": two}
+    headers = {"token": TOKEN, "key": key}
+    for t in (1.0, 2.0):
+        status, answer = send(
+            service_url, "POST", "/v1/observations", {**body, "time_s": t}, **headers
+        )
+        assert status == 200, answer
+        ObservationAnswer.model_validate(answer)
 
 
 @pytest.mark.parametrize("method,path,mode", CASES, ids=lambda x: getattr(x, "value", x))
@@ -126,21 +184,28 @@ def test_no_input_gets_a_server_error(served_schema, service_url, method, path, 
     )
     def fuzz(case):
         auth = aim(case, service_url, method, path, mode)
-        excluded = [positive_data_acceptance] if (method, path) in SEMANTIC else []
-        response = case.call_and_validate(
-            base_url=service_url, headers=auth, excluded_checks=excluded
-        )
-        if mode is GenerationMode.POSITIVE:
-            tally = ACCEPTED.setdefault((method, path), [0, 0])
-            tally[0] += 1
-            tally[1] += response.status_code < 300
+        response = case.call_and_validate(base_url=service_url, headers=auth)
+        if mode is not GenerationMode.POSITIVE:
+            return
+        tally = ACCEPTED.setdefault((method, path), [0, 0])
+        tally[0] += 1
+        tally[1] += response.status_code < 300
+        creates = method in ("POST", "PUT") and path in ("/v1/areas", "/v1/areas/{area_id}")
+        if creates and response.status_code < 300:
+            made = response.json()
+            decides(service_url, made["area"], made["key"])
+            if method == "POST":
+                send(
+                    service_url, "DELETE", f"/v1/areas/{made['area']}", token=TOKEN, key=made["key"]
+                )
 
     fuzz()
 
 
-def test_positive_observations_reached_the_controller():
-    sent, accepted = ACCEPTED.get(("POST", "/v1/observations"), [0, 0])
-    assert sent >= 10 and accepted >= 0.8 * sent, (sent, accepted)
+@pytest.mark.parametrize("method,path", AIMED, ids=str)
+def test_positive_cases_reached_the_controller_and_were_accepted(method, path):
+    sent, accepted = ACCEPTED.get((method, path), [0, 0])
+    assert sent >= 5 and accepted == sent, (sent, accepted)
 
 
 LANES = ["N2X_0", "W2X_0", ":X_0_0", ":X_1_0", "elsewhere_0"]

@@ -6,6 +6,7 @@ simulated drivers or SUMO."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import re
 import subprocess
 import sys
@@ -26,6 +27,7 @@ from gameplan_sumo.model.seeds import SeedPlan
 from gameplan_sumo.service import wire
 from gameplan_sumo.service.remote import ServiceControllerFactory
 from gameplan_sumo.service.schema import Registration
+from gameplan_sumo.service.sections import CHOICES
 from gameplan_sumo.service.server import is_loopback
 from gameplan_sumo.service.settings import load_settings
 
@@ -142,6 +144,33 @@ def test_service_and_scenario_checks_refuse_the_same_values(section, name):
         assert ".".join(map(str, refused.value.errors()[0]["loc"])) == key
 
 
+@pytest.mark.parametrize("section,name", [(s, n) for s, c in CHOICES.items() for n in c], ids=str)
+def test_service_and_scenario_checks_take_the_same_choices(section, name):
+    """A text setting with choices (profile, bid memory): every choice the scenario checks
+    take is taken by the service's schema, and a value neither takes is refused by both,
+    naming the same key."""
+    key = f"{section}.{name}"
+    for good in CHOICES[section][name]():
+        check_values(dataclasses.replace(BASE, **{section: _with(section, name, good)}))
+        Registration.model_validate({section: {name: good}})
+    with pytest.raises(ScenarioError, match=re.escape(key)):
+        check_values(dataclasses.replace(BASE, **{section: _with(section, name, "nope")}))
+    with pytest.raises(ValidationError) as refused:
+        Registration.model_validate({section: {name: "nope"}})
+    assert ".".join(map(str, refused.value.errors()[0]["loc"])) == key
+
+
+def test_the_served_document_bounds_fields_by_the_servers_limits():
+    """A schema-valid request is one this server takes: its cost limits are the bounds."""
+    from gameplan_sumo.service.app import create_app
+    from gameplan_sumo.service.settings import ServiceSettings
+
+    limits = ServiceSettings(max_radius_m=40.0, max_vehicles_per_batch=300)
+    schemas = create_app(limits).openapi()["components"]["schemas"]
+    assert schemas["BehaviorSettings"]["properties"]["radius_m"]["maximum"] == 40.0
+    assert schemas["ObservationBatch"]["properties"]["vehicles"]["maxItems"] == 300
+
+
 def _with(section, name, value):
     return dataclasses.replace(getattr(BASE, section), **{name: value})
 
@@ -157,6 +186,8 @@ def test_openapi_describes_every_field_and_the_security_schemes():
         if not spec.get("description")
     ]
     assert bare == []
+    raw = re.findall(r'"(?:ge|gt|le|lt)": ', json.dumps(doc))  # pydantic's names, no JSON Schema
+    assert raw == []
     schemes = doc["components"]["securitySchemes"]
     assert schemes["HTTPBearer"]["scheme"] == "bearer" and schemes["APIKeyHeader"]["in"] == "header"
     observe = doc["paths"]["/v1/observations"]["post"]

@@ -98,7 +98,7 @@ def create_app(
     )
     app.state.areas, app.state.metrics, app.state.decisions = areas, metrics, decisions
     app.add_middleware(Guard, settings=settings, metrics=metrics, token=token, hosts=hosts)
-    app.openapi = lambda: document(app, token is not None)  # type: ignore[method-assign]
+    app.openapi = lambda: document(app, token is not None, settings)  # type: ignore[method-assign]
 
     @app.exception_handler(ServiceError)
     async def _service_error(_request, exc: ServiceError):

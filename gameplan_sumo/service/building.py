@@ -10,6 +10,7 @@ from pathlib import Path
 from ..behavior import BehaviorConfig, ProfileContext, available_profiles, context_for
 from ..control import ControlConfig, StrategyContext, available_strategies, strategy_factory
 from ..control.events import TurnOrderControl
+from ..control.oracle import ReadsHiddenValuations
 from ..model.errors import ScenarioError
 from ..model.network import Feeder, JunctionModel, Link, NetworkModel, Upstream
 from ..model.seeds import SeedPlan
@@ -159,6 +160,13 @@ def build_controller(
         raise ServiceError(422, "behavior", f"cannot build {reg.strategy!r}: {exc}") from None
     if not isinstance(controller, TurnOrderControl):
         raise ServiceError(422, "strategy", f"{reg.strategy!r} orders no turns (no controller)")
+    if isinstance(controller, ReadsHiddenValuations):
+        raise ServiceError(
+            422,
+            "strategy",
+            f"{reg.strategy!r} reads the simulated drivers' hidden valuations: an ablation "
+            "for simulations only, it cannot run behind the decision service",
+        )
     return controller
 
 

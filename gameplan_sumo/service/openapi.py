@@ -1,6 +1,7 @@
 """The service's OpenAPI document: FastAPI's, with every error an endpoint can answer
 documented as ``application/problem+json`` (the ``Problem`` schema) instead of FastAPI's
-validation-error shape."""
+validation-error shape, and this server's own cost limits as the bounds of the fields they
+limit (a schema-valid request is then one the server takes)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from pydantic import BaseModel
 
 from .errors import CODES, PROBLEM_JSON
 from .schema import Problem
+from .settings import ServiceSettings
 
 #: Answered by the front door to any request (Host check, rate limit, connection cap,
 #: a failure of the service itself).
@@ -63,7 +65,15 @@ def _problem(status: int) -> dict:
     }
 
 
-def document(app: FastAPI, bearer_required: bool) -> dict:
+def _limits(schemas: dict, settings: ServiceSettings) -> None:
+    """State ``settings``' per-request cost limits as the bounds of the fields they limit."""
+    radius = schemas["BehaviorSettings"]["properties"]["radius_m"]
+    radius["maximum"] = min(radius["maximum"], settings.max_radius_m)
+    vehicles = schemas["ObservationBatch"]["properties"]["vehicles"]
+    vehicles["maxItems"] = min(vehicles["maxItems"], settings.max_vehicles_per_batch)
+
+
+def document(app: FastAPI, bearer_required: bool, settings: ServiceSettings) -> dict:
     """The OpenAPI document (built once); ``bearer_required``: the server has a token (else
     no operation asks for one)."""
     if app.openapi_schema:
@@ -80,6 +90,7 @@ def document(app: FastAPI, bearer_required: bool) -> dict:
     schemas["Problem"]["description"] += " Codes: " + ", ".join(sorted(CODES)) + "."
     for name in ("HTTPValidationError", "ValidationError"):
         schemas.pop(name, None)
+    _limits(schemas, settings)
     for path, operations in doc["paths"].items():
         for method, op in operations.items():
             codes = set(COMMON) | set(SPECIFIC.get((method, path), ()))

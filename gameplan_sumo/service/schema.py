@@ -5,77 +5,16 @@ north, clockwise], times [s] on the client's clock."""
 
 from __future__ import annotations
 
-import dataclasses
-import typing
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints, create_model
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints
 
-from ..behavior import BehaviorConfig
-from ..control import ControlConfig
-from ..model.ranges import RANGES
-from .descriptions import dataclass_comments, describe
+from .descriptions import describe
 from .ids import AreaId, Id, LaneId, OptionalId
+from .sections import STRICT, BehaviorSettings, ControlSettings, Int, whole
 from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
 
-STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, use_attribute_docstrings=True)
 DOCUMENTED = ConfigDict(use_attribute_docstrings=True)
-
-
-def _whole(value: object) -> object:
-    """A float with no fraction counts as an integer (as JSON Schema has it): 3.0 -> 3."""
-    return int(value) if isinstance(value, float) and value.is_integer() else value
-
-
-#: An integer; ``3.0`` is one too (JSON Schema's ``integer``), ``"3"`` is not.
-Int = Annotated[int, BeforeValidator(_whole)]
-
-Indicator = Literal["overtaking", "overspeeding", "closeness_trend", "lane_change", "weaving"]
-
-
-def _settings_model(config_class: type, section: str, doc: str) -> type[BaseModel]:
-    """A strict model with the fields, defaults and ranges (``model.ranges``, the ones the
-    scenario checks use) of a settings dataclass."""
-    defaults = config_class()
-    hints = typing.get_type_hints(config_class)
-    comments = dataclass_comments(config_class)
-    fields: dict = {}
-    for f in dataclasses.fields(config_class):
-        default = getattr(defaults, f.name)
-        limits = RANGES[section].get(f.name, {})
-        if typing.get_origin(hints[f.name]) is Literal:
-            kind: object = hints[f.name]
-        elif isinstance(default, bool):
-            kind = bool
-        elif isinstance(default, int):
-            kind = Annotated[int, Field(**limits), BeforeValidator(_whole)]
-        elif isinstance(default, float):
-            kind = Annotated[float, Field(**limits)]
-        elif isinstance(default, str):
-            kind = Id
-        elif isinstance(default, dict):
-            kind = dict[Indicator, Annotated[float, Field(**limits)]]
-        else:  # pragma: no cover - a new kind of setting needs a rule here
-            raise TypeError(f"{config_class.__name__}.{f.name}: unsupported setting type")
-        fields[f.name] = (kind, Field(default, description=comments.get(f.name)))
-    return create_model(
-        config_class.__name__.replace("Config", "Settings"),
-        __config__=STRICT,
-        __doc__=doc,
-        **fields,
-    )
-
-
-ControlSettings = _settings_model(
-    ControlConfig,
-    "control",
-    "The scenario's ``control:`` section (same names, units and defaults).",
-)
-BehaviorSettings = _settings_model(
-    BehaviorConfig,
-    "behavior",
-    "The scenario's ``behavior:`` section (same names, units and defaults).",
-)
 
 
 class LaneSpec(BaseModel):
@@ -243,7 +182,7 @@ class DefectionReport(BaseModel):
     area: AreaId
     junction: Id
     vehicle: Id
-    link: Annotated[int, Field(ge=0, le=100_000), BeforeValidator(_whole)] | None = None
+    link: Annotated[int, Field(ge=0, le=100_000), BeforeValidator(whole)] | None = None
     """Its movement (link index), if known."""
     time_s: float = Field(ge=0, le=1e9)
 
