@@ -16,6 +16,7 @@ import pytest
 import uvicorn
 
 from gameplan_sumo.service.app import create_app
+from gameplan_sumo.service.errors import ServiceError
 from gameplan_sumo.service.process import free_port
 from gameplan_sumo.service.settings import ServiceSettings
 from gameplan_sumo.service.warmup import warm_up
@@ -156,6 +157,37 @@ def test_a_failing_controller_marks_its_area_failed_and_its_owner_resets_it(serv
         call(url, "DELETE", f"/v1/areas/{a['area']}", key=a["key"])
 
 
+@pytest.mark.parametrize("where", ["defection", "answer"])
+def test_a_failure_in_a_defection_or_after_deciding_marks_the_area_failed(served, where):
+    """The controller raising while noting a defection, or after its decision while the
+    answer is made (reading its turn orders), leaves the area failed as a failed decision
+    does: 500 with nothing of the exception, 409 area-failed after, shown by GET."""
+    url, app = served
+    area, _ = create(url, f"late-{where}", f"Z{where}")
+    assert (
+        call(url, "POST", "/v1/observations", batch(area["area"], 1.0), key=area["key"])[0] == 200
+    )
+    controller = app.state.areas.entries[area["area"]].area.controller
+
+    def explode(*_args):
+        raise RuntimeError(SECRET)
+
+    if where == "defection":
+        controller.note_defection = explode
+        report = {"area": area["area"], "junction": f"Z{where}", "vehicle": "a", "time_s": 1.0}
+        status, error, _ = call(url, "POST", "/v1/defections", report, key=area["key"])
+    else:
+        controller.turn_order = explode
+        body = batch(area["area"], 2.0)
+        status, error, _ = call(url, "POST", "/v1/observations", body, key=area["key"])
+    assert (status, error["code"]) == (500, "internal") and SECRET not in str(error)
+    assert call(url, "GET", f"/v1/areas/{area['area']}")[1]["status"] == "failed"
+    body = batch(area["area"], 3.0)
+    status, error, _ = call(url, "POST", "/v1/observations", body, key=area["key"])
+    assert (status, error["code"]) == (409, "area-failed")
+    call(url, "DELETE", f"/v1/areas/{area['area']}", key=area["key"])
+
+
 def test_a_decision_past_its_deadline_is_503_and_the_area_stays_consistent(served):
     url, app = served
     slow, _ = create(url, "slow", "D")
@@ -251,6 +283,15 @@ def test_areas_in_worker_processes_answer_as_in_process_ones(served):
                 got.append({k: v for k, v in answer.items() if k != "decide_ms"})
             got.append(call(where, "GET", "/v1/areas/twin/junctions/T")[1])
             answers[where] = got
+            if where == apart:  # a read that raises in the worker: 500, the worker lives on
+                worker = app.state.areas.entries["twin"].area
+                with pytest.raises(ServiceError) as refused:
+                    worker._call("junction", "T", None, "a surplus argument")
+                assert (refused.value.status, refused.value.code) == (500, "internal")
+                assert (
+                    worker.failed is None
+                    and call(apart, "GET", "/v1/areas/twin/junctions/T")[0] == 200
+                )
             if where == apart:  # a worker that dies marks its area failed
                 app.state.areas.entries["twin"].area.proc.kill()
                 app.state.areas.entries["twin"].area.proc.join(5)

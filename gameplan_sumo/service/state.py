@@ -220,18 +220,26 @@ class Area:
         table, expired = self._next_table(batch)
         snap = self._snapshot(batch.time_s, table)
         self._check_groups(snap)
-        started = time.perf_counter()
         try:
-            commands = self.controller.decide(snap)
+            return self._decide(batch, digest, table, expired, snap)
         except Exception:  # the controller's state is now unknown: refuse to go on
-            self.failed = f"failed at t={batch.time_s}"
-            log.exception("area %r: the controller failed at t=%s", self.id, batch.time_s)
-            raise ServiceError(
-                500,
-                "area",
-                f"the controller failed at t={batch.time_s}; the area is marked failed",
-                "internal",
-            ) from None
+            raise self._fail(batch.time_s) from None
+
+    def _fail(self, time_s: float) -> ServiceError:
+        """Mark the area failed (its controller raised), log why; the caller's error (500,
+        nothing of the exception's text)."""
+        self.failed = f"failed at t={time_s}"
+        log.exception("area %r: the controller failed at t=%s", self.id, time_s)
+        return ServiceError(
+            500, "area", f"the controller failed at t={time_s}; the area is marked failed"
+        )
+
+    def _decide(
+        self, batch: ObservationBatch, digest: str, table: dict, expired: list[str], snap: Snapshot
+    ) -> dict:
+        """Decide on ``snap`` (the batch checked) and apply it; the answer."""
+        started = time.perf_counter()
+        commands = self.controller.decide(snap)
         decide_ms = (time.perf_counter() - started) * 1e3
         self.vehicles, self.last_time_s = table, batch.time_s
         for cmd in commands:
@@ -324,9 +332,14 @@ class Area:
             raise ServiceError(
                 409, "time_s", f"before the last observation ({self.last_time_s})", "time-order"
             )
-        self.controller.note_defection(report.vehicle, report.junction, report.link, report.time_s)
-        self.holding.pop(report.vehicle, None)
-        entries = self._take_events()["entries"]
+        try:
+            self.controller.note_defection(
+                report.vehicle, report.junction, report.link, report.time_s
+            )
+            self.holding.pop(report.vehicle, None)
+            entries = self._take_events()["entries"]
+        except Exception:  # as in a decision: the controller's state is unknown
+            raise self._fail(report.time_s) from None
         return {
             "junction": report.junction,
             "state": self.junction_decision(report.junction),

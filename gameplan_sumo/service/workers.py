@@ -58,6 +58,10 @@ def _worker(conn, settings_json: str, reg_json: str, area_id: str, reader) -> No
         except ServiceError as exc:
             status = (exc.status, exc.field, exc.message, exc.code)
             conn.send(("error", status, len(area.vehicles), area.last_time_s, area.failed))
+        except Exception:  # a read that failed (decisions fail their area in ``state``)
+            log.exception("area %r: %s failed", area_id, op)
+            status = (500, "area", "the service failed (see its log)", "internal")
+            conn.send(("error", status, len(area.vehicles), area.last_time_s, area.failed))
 
 
 class _Junction:
