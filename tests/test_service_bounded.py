@@ -1,9 +1,13 @@
 """Tracked state stays bounded: 20,000 observation batches of an area (``gameplan``, the
 explicit crossing) with vehicles coming, being held, released, crossing and leaving (and a
 few vanishing while held, as teleported ones do) leave no more state behind than the
-traffic of any moment needs. In process, no server: the area is the service's own."""
+traffic of any moment needs; and an area holds at most ``PER_VEHICLE_MAX_B`` per tracked
+vehicle (docs/service.md). In process, no server: the area is the service's own."""
 
 from __future__ import annotations
+
+import gc
+import tracemalloc
 
 import numpy as np
 
@@ -116,3 +120,61 @@ def test_tracked_state_is_bounded_over_20k_batches():
     assert held == [] and len(area.controller._hold_of) <= most_present
     assert len(area.profile.latest) <= most_present
     assert sizes[20_000] <= sizes[2_000] * 1.05 + 50, sizes
+
+
+#: The memory an area may hold per tracked vehicle [bytes] (docs/service.md: measured
+#: 1.0-1.35 kB: the vehicle table, the profile's window and degree memory, the last answer).
+PER_VEHICLE_MAX_B = 2_000
+
+
+def city(k: int, vehicles: int) -> list[VehicleObservation]:
+    """Step ``k`` of a dense city: rows of 50 vehicles 8 m apart, rows 20 m apart, moving."""
+    out = []
+    for i in range(vehicles):
+        row, col = divmod(i, 50)
+        x = -200.0 + 8.0 * col + (2.5 * k) % 8.0
+        out.append(
+            VehicleObservation.model_construct(
+                id=f"c{i}",
+                x_m=x,
+                y_m=-400.0 + 20.0 * row,
+                speed_m_s=5.0,
+                heading_deg=90.0,
+                lane=f"street{row}_0",
+                lane_pos_m=x + 200.0,
+                next_edge="",
+                after_next_edge="",
+                length_m=5.0,
+            )  # fmt: skip
+        )
+    return out
+
+
+def held_bytes(vehicles: int, batches: int = 14) -> int:
+    """Memory a new gameplan area holds after ``batches`` steps (its profile's window full)
+    of a city of ``vehicles`` [bytes], traced by tracemalloc."""
+    reg = Registration.model_validate(registration(area="m", strategy="gameplan"))
+    steps = [
+        ObservationBatch.model_construct(
+            area="m", time_s=k * STEP_S, complete=True, left=[], vehicles=city(k, vehicles)
+        )
+        for k in range(batches)
+    ]
+    gc.collect()
+    tracemalloc.start()
+    try:
+        base = tracemalloc.get_traced_memory()[0]
+        area = Areas(ServiceSettings()).build(reg, "m")
+        for k, batch in enumerate(steps):
+            assert area.observe(batch, str(k))["tracked_vehicles"] == vehicles
+        gc.collect()
+        return tracemalloc.get_traced_memory()[0] - base
+    finally:
+        tracemalloc.stop()
+
+
+def test_an_area_holds_at_most_the_documented_memory_per_tracked_vehicle():
+    held_bytes(50)  # first use: the modules' own caches are no area's
+    few, many = held_bytes(500), held_bytes(2_000)
+    assert many / 2_000 <= PER_VEHICLE_MAX_B, many
+    assert (many - few) / 1_500 <= PER_VEHICLE_MAX_B, (few, many)
