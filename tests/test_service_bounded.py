@@ -10,12 +10,16 @@ import gc
 import tracemalloc
 
 import numpy as np
+import pytest
 
+from gameplan_sumo.service.app import create_app
+from gameplan_sumo.service.client import ServiceClient
 from gameplan_sumo.service.registry import Areas
 from gameplan_sumo.service.schema import ObservationBatch, Registration, VehicleObservation
 from gameplan_sumo.service.settings import ServiceSettings
 
 from .test_service import registration
+from .test_service_areas import threaded_server
 
 STEP_S = 0.5
 ROUTES = {"N2X_0": (":X_0_0", "X2S_0", "X2S"), "W2X_0": (":X_1_0", "X2E_0", "X2E")}
@@ -69,6 +73,7 @@ class Traffic:
             pos += 6.0
             if stage == 0:
                 pos = min(pos, room.get(lane, 98.5 if held else 1e9) - 7.0 * (lane in room))
+                pos = max(pos, 0.0)  # a queue past the lane's start waits at its start
                 room[lane] = pos
             if pos >= (100.0 if stage == 0 else 10.0):
                 stage, pos = stage + 1, 0.0
@@ -96,30 +101,63 @@ class Traffic:
         return out
 
 
-def test_tracked_state_is_bounded_over_20k_batches():
-    areas = Areas(ServiceSettings())
-    # a small neighbour radius keeps the profile's closeness step cheap (its state is the
-    # same whatever the radius: one window row per vehicle)
-    reg = Registration.model_validate(
-        registration(area="b", strategy="gameplan", behavior={"radius_m": 1.0})
-    )
-    area = areas.build(reg, "b")
+#: The area's registration: a small neighbour radius keeps the profile's closeness step
+#: cheap (its state is the same whatever the radius: one window row per vehicle).
+BOUNDED = registration(area="b", strategy="gameplan", behavior={"radius_m": 1.0})
+
+
+def drive(observe, area, sized=lambda: 0) -> dict[int, int]:
+    """Feed 20,000 batches of :class:`Traffic` through ``observe(time_s, vehicles)`` (the
+    answer's commands) and check that ``area`` keeps no more than the traffic needs; the
+    sizes of its state (and ``sized()``) after 2,000 and 20,000 batches."""
     traffic, commands, sizes, most_present = Traffic(), [], {}, 0
     for k in range(20_000):
         vehicles = traffic.step(k, commands)
-        batch = ObservationBatch.model_construct(
-            area="b", time_s=k * STEP_S, complete=True, left=[], vehicles=vehicles
-        )
-        answer = area.observe(batch, str(k))
-        commands = answer["commands"]
+        commands = observe(k * STEP_S, vehicles)
         most_present = max(most_present, len(vehicles))
         if k + 1 in (2_000, 20_000):
-            sizes[k + 1] = state_size(area)
+            sizes[k + 1] = state_size(area) + sized()
     assert traffic.serial > 6_000 and most_present < 40  # many came and went
     held = [h for h in area.controller._hold_of if h not in traffic.cars]
     assert held == [] and len(area.controller._hold_of) <= most_present
     assert len(area.profile.latest) <= most_present
     assert sizes[20_000] <= sizes[2_000] * 1.05 + 50, sizes
+    return sizes
+
+
+def test_tracked_state_is_bounded_over_20k_batches():
+    area = Areas(ServiceSettings()).build(Registration.model_validate(BOUNDED), "b")
+
+    def observe(time_s, vehicles):
+        batch = ObservationBatch.model_construct(
+            area="b", time_s=time_s, complete=True, left=[], vehicles=vehicles
+        )
+        return area.observe(batch, str(time_s))["commands"]
+
+    drive(observe, area)
+
+
+@pytest.mark.slow  # 20,000 requests: about 70 s on the 2-core machine at load 5
+def test_tracked_state_is_bounded_over_20k_batches_through_a_real_server():
+    """As above, over HTTP on 127.0.0.1 (a uvicorn server in a thread of this process, so
+    that the area can be looked into): the area, and what the service keeps beside it (its
+    registry, its metrics' text), stay bounded."""
+    app = create_app(ServiceSettings())
+    with threaded_server(app) as url:
+        client = ServiceClient(url)
+        try:
+            made = client.post("/v1/areas", BOUNDED)
+            area = app.state.areas.entries["b"].area
+
+            def observe(time_s, vehicles):
+                body = {"area": "b", "time_s": time_s, "complete": True}
+                body["vehicles"] = [v.model_dump() for v in vehicles]
+                return client.post("/v1/observations", body, key=made["key"])["commands"]
+
+            beside = lambda: state_size(app.state.areas) + len(app.state.metrics.text())  # noqa: E731
+            drive(observe, area, beside)
+        finally:
+            client.close()
 
 
 #: The memory an area may hold per tracked vehicle [bytes] (docs/service.md: measured
