@@ -178,6 +178,8 @@ def test_profile_of_a_vehicle_under_gameplan(url):
     assert state["profile"]["observed_s"] == pytest.approx(2.0)
     status, error = send(url, "GET", "/v1/areas/x/junctions/X?vehicle=nobody")
     assert status == 404 and error["field"] == "vehicle"
+    status, error = send(url, "GET", "/v1/areas/x/junctions/X?vehicle=b")  # 95 m out: no bid,
+    assert status == 404 and error["field"] == "vehicle"  # so never scored (lazy profiles)
 
 
 def test_areas_are_apart_and_can_be_dropped(url):
