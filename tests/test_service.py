@@ -248,8 +248,15 @@ def test_connections_beyond_the_cap_get_503(url):  # max_connections 8
     try:
         time.sleep(0.2)
         with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
-            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
-            assert s.recv(64).split()[1] == b"503"
+            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+            answer = b""
+            while chunk := s.recv(4096):  # the server closes the connection after it
+                answer += chunk
+        head, _, body = answer.partition(b"\r\n\r\n")
+        lines = head.decode().lower().splitlines()
+        assert lines[0].split()[1] == "503"
+        assert {"content-type: application/problem+json", "retry-after: 1"} <= set(lines)
+        assert json.loads(body)["code"] == "crowded"
     finally:
         for s in idle:
             s.close()

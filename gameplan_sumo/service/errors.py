@@ -28,6 +28,7 @@ CODES: dict[str, str] = {
     "rate-limited": "Too many requests; retry later",
     "read-timeout": "The request did not arrive within read_timeout_s",
     "busy": "The decision did not finish within its deadline; retry later",
+    "crowded": "More connections than max_connections are open; retry later",
     "internal": "The service failed (see its log)",
 }
 _DEFAULT_CODE = {

@@ -43,7 +43,7 @@ WHY = {
     " the path that is none (empty, holding an encoded '/', '.' or '..'; field `area_id`)",
     429: "Rate limit (see Retry-After)",
     500: "The service failed (nothing of the failure's text is shown; see its log)",
-    503: "Busy: a decision past its deadline, or too many connections (see Retry-After)",
+    503: "A decision past its deadline (busy), or too many connections (crowded); see Retry-After",
 }
 
 

@@ -91,7 +91,6 @@ def serve(
         log_level="warning",
         access_log=False,
         timeout_keep_alive=KEEP_ALIVE_S,
-        limit_concurrency=settings.max_connections,
-        http=timed_protocol(settings.read_timeout_s),
+        http=timed_protocol(settings.read_timeout_s, settings.max_connections),
         **(tls.uvicorn_options() if tls else {}),
     )

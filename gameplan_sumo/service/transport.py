@@ -1,6 +1,7 @@
-"""Transport settings of ``serve``: a header read timeout for uvicorn's HTTP protocol (a
-client that opens a connection and sends headers slowly is cut off), and the TLS options
-(certificate, key, optional client-certificate check)."""
+"""Transport settings of ``serve``: uvicorn's HTTP protocol with a header read timeout (a
+client that opens a connection and sends headers slowly is cut off) and a connection cap
+answered with a problem document, and the TLS options (certificate, key, optional
+client-certificate check)."""
 
 from __future__ import annotations
 
@@ -11,17 +12,34 @@ from pathlib import Path
 from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
 from ..model.errors import ScenarioError
+from .errors import problem
+
+
+def crowded(cap: int):
+    """The answer to a request beyond the connection cap (an ASGI app): 503 ``crowded``
+    with ``Retry-After``, closing the connection."""
+    return problem(
+        503,
+        "crowded",
+        "connection",
+        f"this service serves at most {cap} connections at once",
+        headers={"Retry-After": "1", "Connection": "close"},
+    )
 
 
 class TimedHttpProtocol(HttpToolsProtocol):
     """uvicorn's httptools protocol, closing a connection whose request headers have not
-    all arrived ``header_timeout_s`` after the connection opened or the request began."""
+    all arrived ``header_timeout_s`` after the connection opened or the request began, and
+    answering requests with ``crowded`` while ``max_connections`` connections (or requests
+    in flight) are open, as uvicorn's ``limit_concurrency`` counts them."""
 
     header_timeout_s = 10.0
+    max_connections: int | None = None
 
     def connection_made(self, transport) -> None:  # type: ignore[override]
         self._header_timer = None
         super().connection_made(transport)
+        self._service = self.app
         self._arm()
 
     def _arm(self) -> None:
@@ -44,6 +62,10 @@ class TimedHttpProtocol(HttpToolsProtocol):
 
     def on_headers_complete(self) -> None:
         self._disarm()
+        cap = self.max_connections
+        if cap is not None:
+            full = len(self.connections) >= cap or len(self.tasks) >= cap
+            self.app = crowded(cap) if full else self._service
         super().on_headers_complete()
 
     def connection_lost(self, exc) -> None:
@@ -51,8 +73,11 @@ class TimedHttpProtocol(HttpToolsProtocol):
         super().connection_lost(exc)
 
 
-def timed_protocol(header_timeout_s: float) -> type[TimedHttpProtocol]:
-    return type("TimedHttp", (TimedHttpProtocol,), {"header_timeout_s": header_timeout_s})
+def timed_protocol(
+    header_timeout_s: float, max_connections: int | None = None
+) -> type[TimedHttpProtocol]:
+    settings = {"header_timeout_s": header_timeout_s, "max_connections": max_connections}
+    return type("TimedHttp", (TimedHttpProtocol,), settings)
 
 
 @dataclass(frozen=True)
