@@ -160,6 +160,18 @@ def test_service_and_scenario_checks_take_the_same_choices(section, name):
     assert ".".join(map(str, refused.value.errors()[0]["loc"])) == key
 
 
+def test_the_seed_has_the_scenario_checks_range():
+    """Found by the fuzzer: a seed bound of 2**63 - 1 is served as a float, and a seed
+    drawn at it (9223372036854776000) was refused."""
+    from gameplan_sumo.config.checks import MAX_SEED
+    from gameplan_sumo.service import schema
+
+    assert schema.MAX_SEED == MAX_SEED
+    Registration.model_validate({"seed": MAX_SEED})
+    with pytest.raises(ValidationError, match="seed"):
+        Registration.model_validate({"seed": MAX_SEED + 1})
+
+
 def test_the_served_document_bounds_fields_by_the_servers_limits():
     """A schema-valid request is one this server takes: its cost limits are the bounds."""
     from gameplan_sumo.service.app import create_app

@@ -14,6 +14,11 @@ from .ids import AreaId, Id, LaneId, OptionalId
 from .sections import STRICT, BehaviorSettings, ControlSettings, Int, whole
 from .settings import MAX_BATCH_CAP, MAX_JUNCTIONS_CAP
 
+#: The largest scenario seed (SUMO's seed is a 32-bit int), as the scenario checks have it
+#: (``config.checks.MAX_SEED``; a test keeps the two equal). Above it the served document's
+#: bound would be a float that rounds past it (2**63 - 1 was sent as 9223372036854776000).
+MAX_SEED = 2**31 - 1
+
 DOCUMENTED = ConfigDict(use_attribute_docstrings=True)
 
 
@@ -125,8 +130,8 @@ class Registration(BaseModel):
     area: AreaId | None = None
     """Area id (no '/', not '.' or '..'; refused with 409 if taken; left out: the server issues one)."""
     strategy: Id = "gameplan"
-    seed: Int = Field(1, ge=0, le=2**63 - 1)
-    """The scenario seed: the controller draws from its ``control`` stream."""
+    seed: Int = Field(1, ge=0, le=MAX_SEED)
+    """The scenario seed (its range: ``config.checks.MAX_SEED``): the controller draws from its ``control`` stream."""
     step_length_s: float = Field(0.5, ge=0.05, le=10)
     """Interval between observations [s] (the profiles' time step)."""
     concurrent: bool = True
