@@ -178,6 +178,8 @@ def test_profile_of_a_vehicle_under_gameplan(url):
     assert state["profile"]["observed_s"] == pytest.approx(2.0)
     status, error = send(url, "GET", "/v1/areas/x/junctions/X?vehicle=nobody")
     assert status == 404 and error["field"] == "vehicle"
+    status, error = send(url, "GET", "/v1/areas/x/junctions/X?vehicle=b")  # 95 m out: no bid,
+    assert status == 404 and error["field"] == "vehicle"  # so never scored (lazy profiles)
 
 
 def test_areas_are_apart_and_can_be_dropped(url):
@@ -246,8 +248,15 @@ def test_connections_beyond_the_cap_get_503(url):  # max_connections 8
     try:
         time.sleep(0.2)
         with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
-            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
-            assert s.recv(64).split()[1] == b"503"
+            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+            answer = b""
+            while chunk := s.recv(4096):  # the server closes the connection after it
+                answer += chunk
+        head, _, body = answer.partition(b"\r\n\r\n")
+        lines = head.decode().lower().splitlines()
+        assert lines[0].split()[1] == "503"
+        assert {"content-type: application/problem+json", "retry-after: 1"} <= set(lines)
+        assert json.loads(body)["code"] == "crowded"
     finally:
         for s in idle:
             s.close()
