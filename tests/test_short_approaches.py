@@ -91,3 +91,57 @@ def test_a_committed_vehicle_on_its_way_in_stays_committed_until_it_enters_the_b
     assert not [c for c in cmds if isinstance(c, Release) and c.vehicle == "c"], "v's way"
     ctl.decide(snap(2, [("v", ":B_0_0", 1.0, 6.0), ("c", "NB_0", 189.0, 0.0)]))
     assert ctl.junctions["B"].released.get("v") == 0 and "v" not in ctl.junctions["B"].committed
+
+
+def test_a_vehicle_let_go_by_the_next_junction_while_leaving_keeps_its_speed_mode():
+    """fokr_bs without signals: junction 10's exit -5 is the feeder of 38's 18 m approach.
+    38 let a car go while its rear was still in 10's box; once it had left 10, 10 gave it
+    SUMO's own checks back, and at 38 it yielded to the held foes for 535 s, its movement
+    blocked the whole time."""
+    import dataclasses
+
+    import numpy as np
+
+    from gameplan_sumo.control import ControlConfig
+    from gameplan_sumo.control.turns import TurnController
+    from gameplan_sumo.model.commands import Release, SetSpeedMode, SpeedMode
+    from gameplan_sumo.model.network import Feeder
+
+    from .conftest import make_snapshot
+    from .test_control import FixedBids
+
+    a = JunctionModel(
+        "A",
+        "priority",
+        ("WA_0",),
+        (190.0,),
+        ("AX",),
+        (Link(0, "WA_0", "AX", "AX_0", ":A_0_0", "s", "M"),),
+        path_offsets=((":A_0_0", 0, 0.0),),
+        path_length_m=((0, 10.0),),
+    )
+    b = dataclasses.replace(
+        B,
+        incoming_lanes=("XB_0", "NB_0"),
+        links=(
+            Link(0, "XB_0", "BE", "BE_0", ":B_0_0", "s", "M"),
+            Link(1, "NB_0", "BS", "BS_0", ":B_1_0", "l", "m"),
+        ),
+        feeders=(Feeder("AX_0", "XB_0", 40.0, 10.0),),
+    )
+    ctl = TurnController(
+        {"A": a, "B": b}, FixedBids({}), "fixed", ControlConfig(), True, np.random.default_rng(0)
+    )
+    nxt = {"WA_0": "AX", "AX_0": "XB", "XB_0": "BE"}
+
+    def decide(t, lane, pos):
+        return ctl.decide(make_snapshot(t, [("v", lane, pos, 8.0)], lambda ln: nxt.get(ln, "")))
+
+    assert [c.vehicle for c in decide(0, "WA_0", 189.0) if isinstance(c, Release)] == ["v"]
+    decide(1, ":A_0_0", 5.0)
+    cmds = decide(2, "AX_0", 2.0)  # rear still in A's box, on B's feeder: B lets it go
+    assert "v" in ctl.junctions["A"].released and "v" in ctl.junctions["B"].released
+    assert SetSpeedMode("v", SpeedMode.released()) in cmds
+    cmds = decide(3, "AX_0", 9.0)  # it has left A
+    assert "v" not in ctl.junctions["A"].released
+    assert SetSpeedMode("v", SpeedMode.default()) not in cmds, "B's release stands"

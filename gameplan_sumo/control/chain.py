@@ -93,6 +93,16 @@ class ShortApproaches:
         b = self._state[nxt[0]]
         return v in b.released or v in b.committed
 
+    def let_go_ahead(self, v: str, lane: str) -> bool:
+        """Has the junction whose approach ``lane`` is (an incoming lane or a feeder) let
+        ``v`` go already (released or committed: let go while still leaving the junction
+        before; its speed mode is that junction's now)?"""
+        ahead = self._network.junction_of.get(lane)
+        if ahead is None:
+            return False
+        b = self._state[ahead]
+        return v in b.released or v in b.committed
+
     def coming(self, jid: str, v: str, src: str) -> bool:
         """Is ``v`` still on its way from junction ``src`` to ``jid``?"""
         s = self._state[src]

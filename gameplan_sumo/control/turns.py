@@ -198,7 +198,7 @@ class TurnController:
         # 0. vehicles let go upstream into a too-short approach: released here on arrival
         for v, link in self.chain.arrivals(j, snap, traffic, present, in_network):
             self._admit(j, v, link, now, "unheld")
-        cmds += self._forget_gone(j, present, in_network, now)
+        cmds += self._forget_gone(j, snap, present, in_network, now)
         # 2. vehicles on the junction that nobody released (flowing traffic, failed holds)
         for i in traffic.inside:
             v = snap.ids[i]
@@ -217,14 +217,17 @@ class TurnController:
         return cmds
 
     def _forget_gone(
-        self, j: JunctionState, present: set[str], in_network: dict[str, int], now: float
+        self, j: JunctionState, snap: Snapshot, present: set[str], where: dict[str, int], now: float
     ) -> list[Command]:
         """1. Released vehicles that left the junction get SUMO's own checks back (unless
-        let go at the next junction too); held ones that vanished are forgotten."""
+        let go by the next junction already); held ones that vanished are forgotten."""
         cmds: list[Command] = []
+        chain = self.chain
         for v in [v for v in j.released if v not in present]:
-            link = j.left(v, now)
-            if v in in_network and not self.chain.goes_on(j.model.id, v, link):
+            link, i = j.left(v, now), where.get(v)
+            if i is None or chain.goes_on(j.model.id, v, link):
+                continue
+            if not chain.let_go_ahead(v, snap.lane[i]):
                 cmds.append(SetSpeedMode(v, SpeedMode.default()))
         for v in [v for v in j.held if v not in present]:
             j.forget(v)  # left without a release: teleported or removed
