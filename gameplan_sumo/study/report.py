@@ -9,6 +9,9 @@
   ``sumo``, the do-nothing case, when the sweep has it) on common seeds (mean difference,
   Wilcoxon signed-rank p value, Holm-adjusted p value, n), Holm across the report's whole
   family of each endpoint class (``paired``), the families listed above the table;
+- ``factorial_contrasts.csv|md`` and ``factorial_decisions.csv|md`` for the factorial
+  study (a sweep named ``factorial...``): its pre-registered contrasts and decision rule
+  (``factorial``, ``factorial_decision``);
 - ``auctions_table.md``: the paper's ``comp_auctions`` shape: strategies x (block: value), the
   share of episodes with a collision [%] (per 1000 vehicles for flow runs);
 - ``accuracy_table.md``: the paper's ``accuracy`` shape: strategies x vehicles per episode,
@@ -28,6 +31,7 @@ import pandas as pd
 
 from ..model.errors import ScenarioError
 from ..run.files import SUMMARY, SWEEP_RUNS, write_atomic, write_text
+from .factorial_decision import is_factorial, write_factorial
 from .figures import save_figure
 from .paired import comparisons, families, families_text, out_of_reach
 from .runs_table import VALUE_PREFIX, read_runs, read_summary
@@ -303,6 +307,8 @@ def write_report(out_dir: Path, baseline: str | None = None) -> Report:
         head += "".join(f"\n{w}.\n" for w in unreachable)
         text = head + "\n## Comparisons\n\n" + _markdown(comp, caption)
         report.files.append(write_text(folder / "comparisons.md", text))
+    if is_factorial(out_dir):  # its pre-registered contrasts, beside the generic ones
+        report.files += write_factorial(folder, read_runs(out_dir / SWEEP_RUNS))
     for name, table, metrics in (
         ("auctions_table", auctions_table(runs), [_paper_metric(runs)]),
         ("accuracy_table", accuracy_table(runs), [METRIC_BY_KEY["episode_collision_rate"]]),
