@@ -8,7 +8,8 @@ which vehicles defected (the controller's ``defected`` junction entries), and pr
 class r_c = distinct defectors of class c / departed drivers of class c, pooled over every
 run (``gameplan_sumo/drivers/matching.py`` says why per vehicle and per class), and the
 ``--set`` that gives the matched baseline. ``--out FILE`` also writes them as JSON with the
-command and the commit.
+command, the commit, and per class the counts behind each rate (distinct defectors, departed
+drivers) with the rate's 95 % Clopper-Pearson interval.
 
     python tools/calibrate_matched.py intersection --set demand.mode=episode \\
         --strategies gameplan,fifo,random --seeds 101 102 103 --out matched.json
@@ -30,6 +31,7 @@ from gameplan_sumo.config import load_scenario
 from gameplan_sumo.drivers.matching import matched_rates
 from gameplan_sumo.run import prepare_run, run
 from gameplan_sumo.run.loop import in_process_controller
+from gameplan_sumo.study.stats import clopper_pearson
 
 
 def defectors_of_run(scenario: str, overrides: list[str], out: Path) -> tuple[pd.DataFrame, set]:
@@ -44,6 +46,24 @@ def defectors_of_run(scenario: str, overrides: list[str], out: Path) -> tuple[pd
     entries = built[0].events.entries if built and built[0] is not None else []
     vehicles = pd.read_parquet(out / "vehicles.parquet")
     return vehicles, {e.vehicle for e in entries if e.how == "defected"}
+
+
+def class_counts(
+    vehicles: pd.DataFrame, defectors: set, rates: dict[str, float]
+) -> dict[str, dict]:
+    """Per class of ``rates``: distinct defectors k, departed drivers n and the 95 %
+    Clopper-Pearson interval of k / n (the counts ``matched_rates`` divides)."""
+    v = vehicles[vehicles["departed"].astype(bool) & vehicles["driver_class"].notna()]
+    ids = v["run"].astype(str) + "/" + v["vehicle_id"].astype(str)
+    out = {}
+    for cls, rate in rates.items():
+        mine = ids[(v["driver_class"] == cls).to_numpy()]
+        k, n = int(mine.isin(defectors).sum()), len(mine)
+        if round(k / n, 6) != rate:
+            raise RuntimeError(f"class {cls}: {k} / {n} is not the rate {rate}")
+        low, high = clopper_pearson(k, n)
+        out[cls] = {"defectors": k, "departed": n, "ci95": [round(low, 6), round(high, 6)]}
+    return out
 
 
 def main() -> None:
@@ -75,7 +95,8 @@ def main() -> None:
                 frames.append(vehicles.assign(run=tag))
                 defectors |= {f"{tag}/{v}" for v in broke}
                 print(f"{tag}: {len(broke)} defectors", file=sys.stderr)
-    rates = matched_rates(pd.concat(frames, ignore_index=True), defectors)
+    stacked = pd.concat(frames, ignore_index=True)
+    rates = matched_rates(stacked, defectors)
     flow = "{" + ", ".join(f"{c}: {r:g}" for c, r in rates.items()) + "}"
     print(json.dumps(rates))
     print(f"--set 'strategy=sumo' --set 'drivers.sumo_rule_breaking={flow}'")
@@ -85,6 +106,7 @@ def main() -> None:
         ).stdout.strip()
         record = {
             "rates": rates,
+            "counts": class_counts(stacked, defectors, rates),
             "commit": commit,
             "command": shlex.join(["python", *sys.argv]),
             "runs": len(frames),
