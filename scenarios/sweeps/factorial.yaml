@@ -14,8 +14,8 @@
 # cell 30 (seeds 1..30 of the same demand and drivers: common random numbers throughout).
 # SUMO's rules are run once per demand mode: none of the factors changes a run without a
 # controller (they act on held drivers and commands only), so that arm is every cell's.
-# The matched-compliance rates (drivers.sumo_rule_breaking) are PILOT values (see the
-# README): recalibrate on seeds 1001-1010 with tools/calibrate_matched.py before the run.
+# The matched-compliance rates (drivers.sumo_rule_breaking) were calibrated on seeds
+# 1001-1010 with tools/calibrate_matched.py (records: docs/results/factorial/calibration/).
 schema_version: 1
 name: factorial
 base: ../intersection.yaml
@@ -52,9 +52,9 @@ blocks:
       strategy: [sumo]
       incentive.hazard_shape: [proportional, none, class]
       drivers.sumo_rule_breaking:
-        - {aggressive: 0.007937, conservative: 0.008509}  # proportional
-        - {aggressive: 0.006803, conservative: 0.015015}  # none
-        - {aggressive: 0.006803, conservative: 0.011011}  # class
+        - {aggressive: 0.018565, conservative: 0.011972}  # proportional
+        - {aggressive: 0.011055, conservative: 0.023839}  # none
+        - {aggressive: 0.022528, conservative: 0.013846}  # class
     zip: [[incentive.hazard_shape, drivers.sumo_rule_breaking]]
     seeds: 100
   - name: episode-assumptions
@@ -104,9 +104,9 @@ blocks:
       strategy: [sumo]
       incentive.hazard_shape: [proportional, none, class]
       drivers.sumo_rule_breaking:
-        - {aggressive: 0.012104, conservative: 0.004161}  # proportional
-        - {aggressive: 0.007914, conservative: 0.008531}  # none
-        - {aggressive: 0.017225, conservative: 0.003953}  # class
+        - {aggressive: 0.018599, conservative: 0.008715}  # proportional
+        - {aggressive: 0.011202, conservative: 0.017304}  # none
+        - {aggressive: 0.018599, conservative: 0.009467}  # class
     zip: [[incentive.hazard_shape, drivers.sumo_rule_breaking]]
     seeds: 100
   - name: flow-assumptions
