@@ -365,3 +365,35 @@ def test_the_report_detects_the_study_and_writes_its_tables(tmp_path):
     assert {"factorial_contrasts.csv", "factorial_decisions.md"} <= written
     text = (tmp_path / "report" / "factorial_decisions.md").read_text(encoding="utf-8")
     assert "primary: 360 tests planned" in text and "## episode, main (primary endpoints)" in text
+
+
+def test_significant_cells_no_level_describes_are_listed():
+    from gameplan_sumo.study.factorial_decision import decide
+
+    rows = []
+    for hazard in HAZARDS:
+        for risk in ("zeroed", "kept"):
+            for share in (1.0, 0.5):
+                hit = (hazard, risk, share) in {
+                    ("proportional", "zeroed", 1.0),
+                    ("none", "kept", 0.5),
+                }
+                rows.append(
+                    {
+                        "hazard_shape": hazard,
+                        "complier_risk": risk,
+                        "commandable_share": share,
+                        "estimate": -2.0 if hit else 0.1,
+                        "ci_low": -3.0 if hit else -1.0,
+                        "ci_high": -1.0 if hit else 1.2,
+                        "estimate_kind": "difference",
+                        "p_adjusted": 0.001 if hit else 1.0,
+                        "n": 30,
+                    }
+                )
+    out = decide(pd.DataFrame(rows))
+    assert out["decision"] == DEPENDS and out["significant_cells"] == 2
+    assert out["reading"] == (
+        "lower in 2 of 12 cells: hazard_shape=proportional, complier_risk=zeroed, "
+        "commandable_share=1; hazard_shape=none, complier_risk=kept, commandable_share=0.5"
+    )
