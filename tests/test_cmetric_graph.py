@@ -128,3 +128,46 @@ def test_window_slots_follow_the_vehicles_present():
     assert again[1] == first[0], "z reuses the slot x freed"
     assert win.align(("y", "z"))[1] == []
     assert win.align(())[1] == again.tolist(), "everyone left"
+
+
+def test_plain_python_sums_equal_the_vectorised_ones_or_hand_over():
+    """Graphs of a few edges are done in plain Python: the same component sizes and
+    distance sums as the numpy path, so the same closeness bit for bit; over the work
+    budget it computes nothing and the numpy path answers."""
+    rng = np.random.default_rng(11)
+    used = handed_over = 0
+    for _ in range(300):
+        n = int(rng.integers(2, 90))
+        side = float(rng.choice([15, 40, 120, 400]))
+        x, y = rng.uniform(0, side, n), rng.uniform(0, side / rng.choice([1, 10]), n)
+        pairs = neighbour_pairs(x, y, 10.0)
+        if not len(pairs):
+            continue
+        few = graph._few_sums(pairs.tolist())
+        if few is None:
+            handed_over += 1
+            continue
+        used += 1
+        verts, k, dist = graph._component_sums(n, pairs)
+        want = {int(v): (int(kv), int(d)) for v, kv, d in zip(verts, k, dist, strict=True)}
+        assert {v: (kv, d) for v, kv, d in zip(*few, strict=True)} == {
+            v: kd for v, kd in want.items() if kd[0] > 1
+        }
+    assert used > 100 and handed_over > 10, (used, handed_over)
+    path = np.arange(64) * 9.0
+    assert graph._few_sums(neighbour_pairs(path, np.zeros(64), 10.0).tolist()) is None
+
+
+def test_slopes_of_full_windows_are_those_of_the_general_form():
+    """A window with every sample valid takes its slope figures from a cache: the same
+    values as computing them for the mask (here: next to a partial row, which takes the
+    general path)."""
+    rng = np.random.default_rng(12)
+    for length, dt in ((10, 0.5), (4, 1.0), (17, 0.1)):
+        y = rng.normal(size=(30, length))
+        full = np.ones((30, length), dtype=bool)
+        mixed = full.copy()
+        mixed[0, 0] = False
+        cached = masked_slope(y, full, dt)
+        general = masked_slope(y, mixed, dt)
+        assert cached[1:].tobytes() == general[1:].tobytes()

@@ -121,7 +121,7 @@ PHASES = (
     ("gameplan_sumo.control.bidding", "ProfileBids", "observe", "profiles (bidder.observe)"),
     ("gameplan_sumo.control.auctioneer", "Auctioneer", "hold", "auctions"),
     ("gameplan_sumo.control.pacing", "Pacer", "advise", "pacing (slots and plans)"),
-    ("gameplan_sumo.control.turns", "TurnController", "_rears", "where released ones are"),
+    ("gameplan_sumo.control.state", "JunctionState", "whereabouts", "where released ones are"),
     ("gameplan_sumo.model.agents", "ActiveAgentIndex", "traffic", "traffic by junction"),
 )
 

@@ -5,6 +5,8 @@ bounded by component sizes, never by the number of vehicles times the number of
 components: vertices are grouped by component once (one sort), and each component's
 distances are found on its own edges only:
 
+- a graph of a few edges (a junction's approaches), in plain Python: the same sums as
+  below, without numpy's and scipy's per-call costs, which dominate there;
 - components of up to 64 vertices, all at once: each vertex's reach is a 64-bit set
   (bit = the vertex's rank in its component), grown one hop per pass by OR-ing the
   neighbours' sets; work per pass is proportional to the edges, passes to the largest
@@ -30,6 +32,10 @@ _WORD = 64
 #: A large component is searched by matrix products while they cost less than BFS from
 #: every vertex would (dense, few hops), else by BFS (queues: few edges, many hops).
 _EDGE_PER_MULTIPLY_ADD = 150.0
+#: Graphs of at most this many edges whose distance passes cost at most this many vertex
+#: and edge visits are done in plain Python (cheaper there than numpy's per-call costs).
+_FEW_EDGES = 128
+_FEW_WORK = 1500
 
 
 def _popcount_bytes(words: np.ndarray) -> np.ndarray:
@@ -61,6 +67,85 @@ def closeness(n: int, pairs: np.ndarray) -> np.ndarray:
     out = np.zeros(n)
     if n < 2 or len(pairs) == 0:
         return out
+    few = _few_sums(pairs.tolist()) if len(pairs) <= _FEW_EDGES else None
+    if few is None:
+        verts, k, dist_sum = _component_sums(n, pairs)
+    else:
+        verts, k, dist_sum = (np.array(column, dtype=np.int64) for column in few)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c = ((k - 1) / (n - 1)) * (k - 1) / dist_sum.astype(float)
+    out[verts] = np.where(k > 1, c, 0.0)
+    return out
+
+
+def _few_sums(pairs: list[list[int]]) -> tuple[list[int], list[int], list[int]] | None:
+    """Component size and hop-distance sum of every vertex with a neighbour, for a graph of
+    a few edges, in plain Python (numpy's per-call cost dominates there): components by
+    breadth-first search, then each vertex's reach as a Python-int bit set grown one hop per
+    pass, as :func:`_small_sums` does. None (nothing more computed) if the passes could cost
+    more than ``_FEW_WORK`` vertex and edge visits (a component's passes are at most twice
+    the eccentricity of the vertex its search started from, and fewer than its size)."""
+    local: dict[int, int] = {}
+    nb: list[list[int]] = []
+    for a, b in pairs:
+        ia = local.get(a)
+        if ia is None:
+            ia = local[a] = len(nb)
+            nb.append([])
+        ib = local.get(b)
+        if ib is None:
+            ib = local[b] = len(nb)
+            nb.append([])
+        nb[ia].append(ib)
+        nb[ib].append(ia)
+    k = [0] * len(nb)
+    work = 0
+    for start in range(len(nb)):
+        if k[start]:
+            continue
+        comp, frontier, hops, degrees = [start], [start], 0, 0
+        k[start] = -1
+        while frontier:
+            reached = []
+            for u in frontier:
+                degrees += len(nb[u])
+                for w in nb[u]:
+                    if not k[w]:
+                        k[w] = -1
+                        reached.append(w)
+            if reached:
+                hops += 1
+                comp += reached
+            frontier = reached
+        work += (len(comp) + degrees) * (min(len(comp) - 1, 2 * hops) + 1)
+        if work > _FEW_WORK:
+            return None
+        for u in comp:
+            k[u] = len(comp)
+    reach = [1 << u for u in range(len(nb))]
+    total = [0] * len(nb)
+    open_ = list(range(len(nb)))
+    while True:
+        still = []
+        for u in open_:
+            missing = k[u] - reach[u].bit_count()
+            if missing:
+                total[u] += missing
+                still.append(u)
+        if not still:
+            return list(local), k, total
+        grown = reach[:]  # every set grows from the sets of the pass before
+        for u in still:
+            r = reach[u]
+            for w in nb[u]:
+                r |= reach[w]
+            grown[u] = r
+        reach, open_ = grown, still
+
+
+def _component_sums(n: int, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every vertex (renumbered component by component), its component's size and its
+    hop-distance sum, by numpy and scipy."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -97,10 +182,7 @@ def closeness(n: int, pairs: np.ndarray) -> np.ndarray:
         if sums is None:
             sums = _sparse_sums(size_c, local_a, local_b)
         dist_sum[lo:hi] = sums
-    with np.errstate(invalid="ignore", divide="ignore"):
-        c_new = ((k - 1) / (n - 1)) * (k - 1) / dist_sum.astype(float)
-    out[members] = np.where(k > 1, c_new, 0.0)
-    return out
+    return members, k, dist_sum
 
 
 def _small_sums(

@@ -108,12 +108,13 @@ class _SlopeBasis:
     every curve with that mask (the arithmetic of :func:`masked_slope`, done once)."""
 
     def __init__(self, valid: np.ndarray, dt: float) -> None:
-        t = np.arange(valid.shape[1]) * dt
         full = valid.all()
         self.w = None if full else valid.astype(float)  # None: all ones
-        # the same rows give the same figures: compute each distinct mask once
+        # the same rows give the same figures: compute each distinct mask once (all valid:
+        # once per window length and step)
         if full:
-            masks, inverse = valid[:1], np.zeros(len(valid), dtype=np.int64)
+            inverse = np.zeros(len(valid), dtype=np.int64)
+            n, den, dt_, _ = _full_mask_figures(valid.shape[1], dt)
         else:
             code = np.packbits(valid, axis=1)
             _, first, inverse = np.unique(
@@ -121,15 +122,8 @@ class _SlopeBasis:
                 return_index=True,
                 return_inverse=True,
             )
-            masks = valid[first]
-        w = masks.astype(float)
-        n = w.sum(axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t_mean = (w * t).sum(axis=1) / n
-        dt_ = t[None, :] - t_mean[:, None]
-        w_dt = w * dt_
-        den = (w * dt_**2).sum(axis=1)
-        inverse = inverse.ravel()
+            n, den, _, w_dt = _mask_figures(valid[first], dt)
+            inverse = inverse.ravel()
         self.n, self.den = n[inverse], den[inverse]
         self.w_dt = dt_[inverse] if full else w_dt[inverse]
 
@@ -141,6 +135,33 @@ class _SlopeBasis:
             num = (self.w_dt * (y - y_mean[:, None])).sum(axis=1)
             slope = num / self.den
         return np.where(self.n >= 2, np.nan_to_num(slope), 0.0)
+
+
+def _mask_figures(
+    masks: np.ndarray, dt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per mask row: valid samples, the slope's denominator, the times' offsets from their
+    mean [s] and those offsets where valid (0 elsewhere)."""
+    t = np.arange(masks.shape[1]) * dt
+    w = masks.astype(float)
+    n = w.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t_mean = (w * t).sum(axis=1) / n
+    dt_ = t[None, :] - t_mean[:, None]
+    w_dt = w * dt_
+    den = (w * dt_**2).sum(axis=1)
+    return n, den, dt_, w_dt
+
+
+@functools.cache
+def _full_mask_figures(
+    length: int, dt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_mask_figures` of one mask with every sample valid (read-only, shared)."""
+    figures = _mask_figures(np.ones((1, length), dtype=bool), dt)
+    for a in figures:
+        a.flags.writeable = False
+    return figures
 
 
 def masked_slope(y: np.ndarray, valid: np.ndarray, dt: float) -> np.ndarray:
