@@ -54,6 +54,10 @@ DEFAULT_SCALES = {
 }
 
 
+#: Up to this many remembered pairs, new ones are merged in by sorting all of them again.
+_SORT_MERGE = 2048
+
+
 class DegreeMemory:
     """Distinct slower-or-equal neighbours met by each vehicle since it was first seen.
 
@@ -73,7 +77,9 @@ class DegreeMemory:
                 self._count[[s for s in slots if s < len(self._count)]] = 0
             return
         gone = np.asarray(slots, dtype=np.int64)
-        drop = np.isin(self._seen >> 32, gone) | np.isin(self._seen & 0xFFFFFFFF, gone)
+        left = np.zeros(max(len(self._count), int(gone.max()) + 1), dtype=bool)
+        left[gone] = True  # every remembered slot has a count, so is < len(self._count)
+        drop = left[self._seen >> 32] | left[self._seen & 0xFFFFFFFF]
         self._seen = self._seen[~drop]
         self._count[gone[gone < len(self._count)]] = 0
 
@@ -98,8 +104,12 @@ class DegreeMemory:
                 known = np.zeros(len(keys), dtype=bool)
             new = np.flatnonzero(~known)
             if len(new):
-                order = new[np.argsort(keys[new], kind="stable")]
-                self._seen = np.insert(self._seen, pos[order], keys[order])
+                if len(self._seen) <= _SORT_MERGE:  # the same sorted keys, cheaper when few
+                    self._seen = np.concatenate((self._seen, keys[new]))
+                    self._seen.sort()
+                else:
+                    order = new[np.argsort(keys[new], kind="stable")]
+                    self._seen = np.insert(self._seen, pos[order], keys[order])
                 np.add.at(self._count, slots[src[new]], 1)
         return self._count[slots].copy()
 
@@ -160,9 +170,17 @@ class CMetricProfile:
             self.noise,
             self.overspeed_threshold,
         )
-        zeta = sum(self.weights[k] * ind[k] / self.scales[k] for k in INDICATORS)
+        zeta = sum(self.weights[k] * ind[k] / self.scales[k] for k in self._weighted())
         observed = self.window.samples(slots) * self.dt
         return ProfileScores(time_s, ids, np.asarray(zeta, dtype=float), observed, ind)
+
+    def _weighted(self) -> list[str]:
+        """The indicators zeta's sum needs: a term of weight 0 over a scale that is neither 0
+        nor NaN is +-0.0 (every indicator is finite), and adding it to a partial sum (never
+        -0.0: the sum starts at 0) changes no bit."""
+        w, s = self.weights, self.scales
+        kept = [k for k in INDICATORS if w[k] != 0.0 or s[k] == 0.0 or s[k] != s[k]]
+        return kept or list(INDICATORS)
 
 
 @register_profile("cmetric-graph")

@@ -99,6 +99,8 @@ def _few_sums(pairs: list[list[int]]) -> tuple[list[int], list[int], list[int]] 
         nb[ia].append(ib)
         nb[ib].append(ia)
     k = [0] * len(nb)
+    total = [0] * len(nb)
+    reach = [1 << u for u in range(len(nb))]
     work = 0
     for start in range(len(nb)):
         if k[start]:
@@ -117,30 +119,33 @@ def _few_sums(pairs: list[list[int]]) -> tuple[list[int], list[int], list[int]] 
                 hops += 1
                 comp += reached
             frontier = reached
-        work += (len(comp) + degrees) * (min(len(comp) - 1, 2 * hops) + 1)
+        size = len(comp)
+        for u in comp:
+            k[u] = size
+        if size == 2:
+            total[comp[0]] = total[comp[1]] = 1
+            continue
+        work += (size + degrees) * (min(size - 1, 2 * hops) + 1)
         if work > _FEW_WORK:
             return None
-        for u in comp:
-            k[u] = len(comp)
-    reach = [1 << u for u in range(len(nb))]
-    total = [0] * len(nb)
-    open_ = list(range(len(nb)))
-    while True:
-        still = []
-        for u in open_:
-            missing = k[u] - reach[u].bit_count()
-            if missing:
-                total[u] += missing
-                still.append(u)
-        if not still:
-            return list(local), k, total
-        grown = reach[:]  # every set grows from the sets of the pass before
-        for u in still:
-            r = reach[u]
-            for w in nb[u]:
-                r |= reach[w]
-            grown[u] = r
-        reach, open_ = grown, still
+        open_ = comp
+        while open_:
+            still = []
+            for u in open_:
+                missing = size - reach[u].bit_count()
+                if missing:
+                    total[u] += missing
+                    still.append(u)
+            grown = []
+            for u in still:  # every set grows from the sets of the pass before
+                r = reach[u]
+                for w in nb[u]:
+                    r |= reach[w]
+                grown.append(r)
+            for u, r in zip(still, grown, strict=True):
+                reach[u] = r
+            open_ = still
+    return list(local), k, total
 
 
 def _component_sums(n: int, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -126,6 +126,8 @@ class _SlopeBasis:
             inverse = inverse.ravel()
         self.n, self.den = n[inverse], den[inverse]
         self.w_dt = dt_[inverse] if full else w_dt[inverse]
+        #: every row has two samples or more (its slope is defined)
+        self.all_defined = bool(full and valid.shape[1] >= 2)
 
     def slope(self, y: np.ndarray) -> np.ndarray:
         """Slope of each row of ``y`` [units per s]."""
@@ -134,6 +136,8 @@ class _SlopeBasis:
             y_mean = wy.sum(axis=1) / self.n
             num = (self.w_dt * (y - y_mean[:, None])).sum(axis=1)
             slope = num / self.den
+        if self.all_defined and np.isfinite(slope).all():
+            return slope  # what the general form gives then
         return np.where(self.n >= 2, np.nan_to_num(slope), 0.0)
 
 
@@ -198,6 +202,10 @@ def sign_flips(rate: np.ndarray, noise: float) -> np.ndarray:
     return np.bincount(rows[1:][flip], minlength=len(rate)).astype(float)
 
 
+#: Up to this many rows a row maximum is one reduction; beyond, column by column is faster.
+_FEW_ROWS = 16
+
+
 def _row_max(a: np.ndarray) -> np.ndarray:
     """``a.max(axis=1)`` for short rows, column by column (the same values, faster)."""
     out = a[:, 0].copy()
@@ -235,7 +243,12 @@ def cmetric_indicators(
     if basis.w is not None:
         rate = np.where(rate_valid, rate, 0.0)
     size = np.abs(rate)
-    lane_change = _row_max(size) if rate.shape[1] else np.zeros(len(c))
+    if not rate.shape[1]:
+        lane_change = np.zeros(len(c))
+    elif len(size) <= _FEW_ROWS:  # the same maximum: no NaN, no -0.0 in |rate|
+        lane_change = size.max(axis=1)
+    else:
+        lane_change = _row_max(size)
     n_rate = rate_valid.sum(axis=1)
     mean_size = np.where(n_rate > 0, size.sum(axis=1) / np.maximum(n_rate, 1), 0.0)
     weaving = sign_flips(rate, closeness_noise_per_s) * mean_size
