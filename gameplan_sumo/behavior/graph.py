@@ -35,7 +35,7 @@ _EDGE_PER_MULTIPLY_ADD = 150.0
 #: Graphs of at most this many edges whose distance passes cost at most this many vertex
 #: and edge visits are done in plain Python (cheaper there than numpy's per-call costs).
 _FEW_EDGES = 128
-_FEW_WORK = 1500
+_FEW_WORK = 4000
 
 
 def _popcount_bytes(words: np.ndarray) -> np.ndarray:
