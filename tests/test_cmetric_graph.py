@@ -171,3 +171,17 @@ def test_slopes_of_full_windows_are_those_of_the_general_form():
         cached = masked_slope(y, full, dt)
         general = masked_slope(y, mixed, dt)
         assert cached[1:].tobytes() == general[1:].tobytes()
+
+
+def test_small_components_in_two_lots_give_the_same_sums(monkeypatch):
+    """Beside a queue of 40 (many passes), the pairs and triples are grown in a lot of their
+    own: the same closeness bit for bit as all in one lot, and as networkx's."""
+    rng = np.random.default_rng(13)
+    x = np.r_[np.arange(40) * 8.0, rng.uniform(0, 3000, 400)]
+    y = np.r_[np.zeros(40), rng.uniform(100, 130, 400)]
+    pairs = neighbour_pairs(x, y, 10.0)
+    assert len(pairs) > graph._FEW_EDGES, "the numpy path"
+    two_lots = closeness(len(x), pairs)
+    monkeypatch.setattr(graph, "_FEW_HOPS_SIZE", graph._WORD)
+    assert closeness(len(x), pairs).tobytes() == two_lots.tobytes()
+    np.testing.assert_allclose(two_lots, reference_closeness(x, y, 10.0), rtol=1e-12, atol=1e-15)

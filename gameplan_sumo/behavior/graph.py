@@ -10,7 +10,8 @@ distances are found on its own edges only:
 - components of up to 64 vertices, all at once: each vertex's reach is a 64-bit set
   (bit = the vertex's rank in its component), grown one hop per pass by OR-ing the
   neighbours' sets; work per pass is proportional to the edges, passes to the largest
-  eccentricity;
+  eccentricity (beside a component of more than 16, those of up to 8 are a lot of their
+  own, so pairs and triples are not carried through a queue's passes);
 - larger dense components (many edges, few hops): reach as a 0/1 matrix, grown one hop
   per pass by a float32 matrix product (k x k memory), for as many passes as cost less
   than breadth-first search from every vertex;
@@ -27,6 +28,9 @@ import numpy as np
 
 #: Largest component handled by the one-word bit sets.
 _WORD = 64
+#: Where a small component has more than twice this many vertices, the bit sets of the
+#: components up to this size are grown apart from those of the larger ones.
+_FEW_HOPS_SIZE = 8
 #: A breadth-first search step along one edge costs about as much as this many float32
 #: multiply-adds in a matrix product (scipy's BFS against numpy's BLAS, 2-core machine).
 #: A large component is searched by matrix products while they cost less than BFS from
@@ -174,10 +178,18 @@ def _component_sums(n: int, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     a, b = a[by_a], b[by_a]
     edge_first = np.searchsorted(a, first)
     dist_sum = np.zeros(n, dtype=np.int64)
-    small = (k >= 2) & (k <= _WORD)
-    if small.any():
-        keep = small[a]
-        _small_sums(a[keep], b[keep], rank, k, dist_sum)
+    # small components in two lots where some need many more passes than most, so the
+    # smallest are not carried through the largest one's passes: the cost is bounded by
+    # each vertex's own component size
+    small = size[(size >= 2) & (size <= _WORD)]
+    if len(small):
+        split = int(small.max()) > 2 * _FEW_HOPS_SIZE
+        lots = ((2, _FEW_HOPS_SIZE), (_FEW_HOPS_SIZE + 1, _WORD)) if split else ((2, _WORD),)
+        for lo, hi in lots:
+            lot = (k >= lo) & (k <= hi)
+            if lot.any():
+                keep = lot[a]
+                _small_sums(a[keep], b[keep], rank, k, dist_sum)
     for c in np.flatnonzero(size > _WORD):
         lo, hi, e_lo, e_hi = first[c], first[c + 1], edge_first[c], edge_first[c + 1]
         local_a, local_b = a[e_lo:e_hi] - lo, b[e_lo:e_hi] - lo
