@@ -5,10 +5,13 @@ bounded by component sizes, never by the number of vehicles times the number of
 components: vertices are grouped by component once (one sort), and each component's
 distances are found on its own edges only:
 
+- a graph of a few edges (a junction's approaches), in plain Python: the same sums as
+  below, without numpy's and scipy's per-call costs, which dominate there;
 - components of up to 64 vertices, all at once: each vertex's reach is a 64-bit set
   (bit = the vertex's rank in its component), grown one hop per pass by OR-ing the
   neighbours' sets; work per pass is proportional to the edges, passes to the largest
-  eccentricity;
+  eccentricity (beside a component of more than 16, those of up to 8 are a lot of their
+  own, so pairs and triples are not carried through a queue's passes);
 - larger dense components (many edges, few hops): reach as a 0/1 matrix, grown one hop
   per pass by a float32 matrix product (k x k memory), for as many passes as cost less
   than breadth-first search from every vertex;
@@ -25,11 +28,18 @@ import numpy as np
 
 #: Largest component handled by the one-word bit sets.
 _WORD = 64
+#: Where a small component has more than twice this many vertices, the bit sets of the
+#: components up to this size are grown apart from those of the larger ones.
+_FEW_HOPS_SIZE = 8
 #: A breadth-first search step along one edge costs about as much as this many float32
 #: multiply-adds in a matrix product (scipy's BFS against numpy's BLAS, 2-core machine).
 #: A large component is searched by matrix products while they cost less than BFS from
 #: every vertex would (dense, few hops), else by BFS (queues: few edges, many hops).
 _EDGE_PER_MULTIPLY_ADD = 150.0
+#: Graphs of at most this many edges whose distance passes cost at most this many vertex
+#: and edge visits are done in plain Python (cheaper there than numpy's per-call costs).
+_FEW_EDGES = 128
+_FEW_WORK = 4000
 
 
 def _popcount_bytes(words: np.ndarray) -> np.ndarray:
@@ -61,6 +71,90 @@ def closeness(n: int, pairs: np.ndarray) -> np.ndarray:
     out = np.zeros(n)
     if n < 2 or len(pairs) == 0:
         return out
+    few = _few_sums(pairs.tolist()) if len(pairs) <= _FEW_EDGES else None
+    if few is None:
+        verts, k, dist_sum = _component_sums(n, pairs)
+    else:
+        verts, k, dist_sum = (np.array(column, dtype=np.int64) for column in few)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c = ((k - 1) / (n - 1)) * (k - 1) / dist_sum.astype(float)
+    out[verts] = np.where(k > 1, c, 0.0)
+    return out
+
+
+def _few_sums(pairs: list[list[int]]) -> tuple[list[int], list[int], list[int]] | None:
+    """Component size and hop-distance sum of every vertex with a neighbour, for a graph of
+    a few edges, in plain Python (numpy's per-call cost dominates there): components by
+    breadth-first search, then each vertex's reach as a Python-int bit set grown one hop per
+    pass, as :func:`_small_sums` does. None (nothing more computed) if the passes could cost
+    more than ``_FEW_WORK`` vertex and edge visits (a component's passes are at most twice
+    the eccentricity of the vertex its search started from, and fewer than its size)."""
+    local: dict[int, int] = {}
+    nb: list[list[int]] = []
+    for a, b in pairs:
+        ia = local.get(a)
+        if ia is None:
+            ia = local[a] = len(nb)
+            nb.append([])
+        ib = local.get(b)
+        if ib is None:
+            ib = local[b] = len(nb)
+            nb.append([])
+        nb[ia].append(ib)
+        nb[ib].append(ia)
+    k = [0] * len(nb)
+    total = [0] * len(nb)
+    reach = [1 << u for u in range(len(nb))]
+    work = 0
+    for start in range(len(nb)):
+        if k[start]:
+            continue
+        comp, frontier, hops, degrees = [start], [start], 0, 0
+        k[start] = -1
+        while frontier:
+            reached = []
+            for u in frontier:
+                degrees += len(nb[u])
+                for w in nb[u]:
+                    if not k[w]:
+                        k[w] = -1
+                        reached.append(w)
+            if reached:
+                hops += 1
+                comp += reached
+            frontier = reached
+        size = len(comp)
+        for u in comp:
+            k[u] = size
+        if size == 2:
+            total[comp[0]] = total[comp[1]] = 1
+            continue
+        work += (size + degrees) * (min(size - 1, 2 * hops) + 1)
+        if work > _FEW_WORK:
+            return None
+        open_ = comp
+        while open_:
+            still = []
+            for u in open_:
+                missing = size - reach[u].bit_count()
+                if missing:
+                    total[u] += missing
+                    still.append(u)
+            grown = []
+            for u in still:  # every set grows from the sets of the pass before
+                r = reach[u]
+                for w in nb[u]:
+                    r |= reach[w]
+                grown.append(r)
+            for u, r in zip(still, grown, strict=True):
+                reach[u] = r
+            open_ = still
+    return list(local), k, total
+
+
+def _component_sums(n: int, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every vertex (renumbered component by component), its component's size and its
+    hop-distance sum, by numpy and scipy."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -84,10 +178,18 @@ def closeness(n: int, pairs: np.ndarray) -> np.ndarray:
     a, b = a[by_a], b[by_a]
     edge_first = np.searchsorted(a, first)
     dist_sum = np.zeros(n, dtype=np.int64)
-    small = (k >= 2) & (k <= _WORD)
-    if small.any():
-        keep = small[a]
-        _small_sums(a[keep], b[keep], rank, k, dist_sum)
+    # small components in two lots where some need many more passes than most, so the
+    # smallest are not carried through the largest one's passes: the cost is bounded by
+    # each vertex's own component size
+    small = size[(size >= 2) & (size <= _WORD)]
+    if len(small):
+        split = int(small.max()) > 2 * _FEW_HOPS_SIZE
+        lots = ((2, _FEW_HOPS_SIZE), (_FEW_HOPS_SIZE + 1, _WORD)) if split else ((2, _WORD),)
+        for lo, hi in lots:
+            lot = (k >= lo) & (k <= hi)
+            if lot.any():
+                keep = lot[a]
+                _small_sums(a[keep], b[keep], rank, k, dist_sum)
     for c in np.flatnonzero(size > _WORD):
         lo, hi, e_lo, e_hi = first[c], first[c + 1], edge_first[c], edge_first[c + 1]
         local_a, local_b = a[e_lo:e_hi] - lo, b[e_lo:e_hi] - lo
@@ -97,10 +199,7 @@ def closeness(n: int, pairs: np.ndarray) -> np.ndarray:
         if sums is None:
             sums = _sparse_sums(size_c, local_a, local_b)
         dist_sum[lo:hi] = sums
-    with np.errstate(invalid="ignore", divide="ignore"):
-        c_new = ((k - 1) / (n - 1)) * (k - 1) / dist_sum.astype(float)
-    out[members] = np.where(k > 1, c_new, 0.0)
-    return out
+    return members, k, dist_sum
 
 
 def _small_sums(
