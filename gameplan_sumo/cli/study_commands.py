@@ -162,11 +162,7 @@ def compare(
 @click.option(
     "--resume", is_flag=True, help="Finish this sweep in OUT: skip runs whose results are complete."
 )
-@click.option(
-    "--keep-other-code",
-    is_flag=True,
-    help="With --resume: keep finished runs made by other code too (default: run them again).",
-)
+@click.option("--keep-other-code", is_flag=True, help="With --resume: keep runs other code made.")
 @click.option(
     "--force",
     is_flag=True,
