@@ -29,7 +29,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from schemathesis import GenerationMode
 
-from gameplan_sumo.control import ControlConfig, available_strategies
+from gameplan_sumo.control import ControlConfig, available_strategies, strategy_factory
 from gameplan_sumo.service.app import create_app
 from gameplan_sumo.service.process import service_process
 from gameplan_sumo.service.schema import ObservationAnswer
@@ -52,7 +52,13 @@ CASES = [
 ]
 #: Strategies an area can run: ``sumo`` orders no turns, the ``oracle`` ablation reads the
 #: simulated drivers' valuations (both refused with 422, tested in test_service_bad_input).
-STRATEGIES = [s for s in available_strategies() if s not in ("sumo", "oracle")]
+#: The package's own turn-order strategies (not those other test modules register in this
+#: process: the server, a process of its own, does not know them).
+STRATEGIES = [
+    s
+    for s in available_strategies()
+    if s not in ("sumo", "oracle") and strategy_factory(s).__module__.startswith("gameplan_sumo.")
+]
 TURNS = itertools.count()
 #: Operations whose every positive case is made to reach the controller and be accepted.
 AIMED = [
