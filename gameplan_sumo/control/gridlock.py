@@ -35,8 +35,6 @@ from __future__ import annotations
 from collections.abc import Hashable, Iterable
 from dataclasses import dataclass, field
 
-import networkx as nx
-
 from ..model.network import JunctionModel
 from ..model.snapshot import Snapshot
 from .events import GridlockFound
@@ -51,6 +49,8 @@ MAX_RESERVED_CYCLE = 6
 def cycles(waits_for: Iterable[tuple[Hashable, Hashable]]) -> list[set]:
     """The groups of nodes that wait for each other in a cycle (strongly connected components
     of the waits-for graph that hold a cycle), from ``(waiting, waited for)`` pairs."""
+    import networkx as nx  # not imported for a validate or --help
+
     graph = nx.DiGraph()
     graph.add_edges_from(waits_for)
     return [

@@ -11,8 +11,10 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import networkx as nx
+if TYPE_CHECKING:
+    import networkx as nx
 
 #: An incoming lane shorter than this is too short to stop a vehicle on reliably: holds go
 #: onto the lanes that feed it [m] (about the braking distance from 50 km/h).
@@ -326,6 +328,8 @@ class NetworkModel:
 
     @functools.cached_property
     def _graph(self) -> nx.DiGraph:
+        import networkx as nx  # only routes need it: not imported for a validate or --help
+
         graph = nx.DiGraph()
         graph.add_nodes_from(self.successors)
         for edge, nexts in self.successors.items():
@@ -341,6 +345,8 @@ class NetworkModel:
         """Shortest route (by length) from ``source`` to every sink it can reach."""
         found = self._route_cache.get(source)
         if found is None:
+            import networkx as nx
+
             paths = nx.single_source_dijkstra_path(self._graph, source, weight="length")
             found = self._route_cache[source] = {
                 sink: tuple(paths[sink])
