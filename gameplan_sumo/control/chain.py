@@ -88,20 +88,18 @@ class ShortApproaches:
         """Has ``v``, leaving ``jid`` on ``link``, been let go at the next junction too (it
         keeps its speed mode)?"""
         nxt = self.next.get((jid, link)) if link is not None else None
-        if nxt is None:
-            return False
-        b = self._state[nxt[0]]
-        return v in b.released or v in b.committed
+        return nxt is not None and self._let_go_at(nxt[0], v)
 
     def let_go_ahead(self, v: str, lane: str) -> bool:
         """Has the junction whose approach ``lane`` is (an incoming lane or a feeder) let
         ``v`` go already (released or committed: let go while still leaving the junction
         before; its speed mode is that junction's now)?"""
         ahead = self._network.junction_of.get(lane)
-        if ahead is None:
-            return False
-        b = self._state[ahead]
-        return v in b.released or v in b.committed
+        return ahead is not None and self._let_go_at(ahead, v)
+
+    def _let_go_at(self, jid: str, v: str) -> bool:
+        state = self._state[jid]
+        return v in state.released or v in state.committed
 
     def coming(self, jid: str, v: str, src: str) -> bool:
         """Is ``v`` still on its way from junction ``src`` to ``jid``?"""

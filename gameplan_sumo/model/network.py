@@ -158,8 +158,8 @@ class JunctionModel:
         # the lanes it feeds, the one with a movement of its own onto the edge first (a
         # feeder lane may feed two: fkk_in's 737320747#4_3 feeds _3 and _4, and only _3 goes
         # on; the edge's first movement, from _1, was taken for it)
-        exact = [k for k in self.links if k.from_lane in fed and k.to_edge == after_next_edge]
-        return exact[0] if exact else self.link_for(fed[0], after_next_edge)
+        exact = (k for k in self.links if k.from_lane in fed and k.to_edge == after_next_edge)
+        return next(exact, None) or self.link_for(fed[0], after_next_edge)
 
     def fed_by(self, lane: str) -> str | None:
         """The (first) short approach lane that feeder ``lane`` leads onto (None: not a

@@ -32,6 +32,8 @@ import numpy as np
 import pandas as pd
 
 from ..model.errors import ScenarioError
+from .paired import ALPHA
+from .runs_table import missing
 from .stats import clopper_pearson, holm_family, paired_test, rate_ratio, t_estimate
 
 #: Arms (labels of the runs table's ``arm`` column) and how the report names them.
@@ -77,7 +79,6 @@ FACTORS = {
 }
 #: The factors of the main grid (the decision rule names their levels).
 MAIN_FACTORS = ("hazard_shape", "complier_risk", "commandable_share")
-ALPHA = 0.05
 WILCOXON = "Wilcoxon signed-rank, t interval of the mean difference"
 RATE_RATIO = "exact conditional rate ratio (exposure: departed vehicles), Clopper-Pearson"
 
@@ -109,16 +110,12 @@ class Cell:
 
 def _arm(strategy: object, profile: object, matched: object) -> str:
     if strategy == "sumo":
-        return "sumo" if _missing(matched) else "sumo-matched"
+        return "sumo" if missing(matched) else "sumo-matched"
     if strategy == "gameplan" and profile == "max-speed-ratio":
         return "max-speed"
-    if strategy == "gameplan" and not _missing(profile) and profile != "cmetric+speed":
+    if strategy == "gameplan" and not missing(profile) and profile != "cmetric+speed":
         return f"gameplan@{profile}"  # not an arm of the design: in no contrast
     return str(strategy)
-
-
-def _missing(value: object) -> bool:
-    return value is None or (isinstance(value, float) and math.isnan(value))
 
 
 def label_runs(runs: pd.DataFrame) -> pd.DataFrame:

@@ -30,6 +30,11 @@ class CorruptResult(RuntimeError):
     """A result file (runs.parquet, summary.json) that exists but cannot be read."""
 
 
+def missing(value: Any) -> bool:
+    """Is a table cell empty (None, or a float NaN as parquet gives it back)?"""
+    return value is None or (isinstance(value, float) and math.isnan(value))
+
+
 def as_text(value: Any) -> str | None:
     """A parameter value as the text a table keeps: strings as given, numbers and mappings
     as JSON (``inf`` as ``.inf``, as YAML writes it); None stays None."""

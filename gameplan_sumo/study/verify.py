@@ -26,6 +26,7 @@ from ..config.loading import load_scenario
 from ..config.sweep_file import RunSpec
 from ..model.errors import ScenarioError
 from ..run.files import SWEEP_RUNS, SWEEP_SPEC
+from .runs_table import missing
 from .sweep import execute_run
 
 #: Columns that are not figures of the simulation: identities, inputs, wall time.
@@ -201,7 +202,7 @@ def compare_rows(committed: dict[str, Any], now: dict[str, Any]) -> tuple[list, 
         compared += 1
         a, b = old, now[name]
         norm = NORMALISED.get(name)
-        if norm is not None and not (_missing(a) or _missing(b)):
+        if norm is not None and not (missing(a) or missing(b)):
             a, b = norm(a), norm(b)
         if not _equal(a, b):
             diffs.append((name, _plain(a), _plain(b)))
@@ -212,22 +213,18 @@ def platforms_apart(committed: dict[str, Any], now: dict[str, Any]) -> str:
     """Where the two runs ran, if not on the same platform ("" if the same): results of a
     large network can differ in their last bits between C libraries and CPUs."""
     a, b = committed.get("platform"), now.get("platform")
-    a = "" if _missing(a) else str(a)
+    a = "" if missing(a) else str(a)
     if a == (b or ""):
         return ""
     return f"made on {a or 'a platform not recorded'}; re-run on {b or 'a platform not recorded'}"
 
 
 def _equal(a: Any, b: Any) -> bool:
-    if _missing(a) or _missing(b):
-        return _missing(a) and _missing(b)
+    if missing(a) or missing(b):
+        return missing(a) and missing(b)
     if isinstance(a, (int, float)) and isinstance(b, (int, float)):
         return math.isclose(float(a), float(b), rel_tol=REL_TOL, abs_tol=1e-12)
     return _plain(a) == _plain(b)
-
-
-def _missing(x: Any) -> bool:
-    return x is None or (isinstance(x, float) and math.isnan(x))
 
 
 def _plain(x: Any) -> Any:
